@@ -2,7 +2,7 @@
 //! contribution f/p of each (s, t) strategy (THEORY.md §6; Veach 1997
 //! §10.2.1) times its MIS weight.
 
-use super::mis::{self, Connection, MisScratch};
+use super::mis::{self, Connection, Edge, MisScratch};
 use super::vertex::{direction, Densities, Kind, Vertex};
 use super::walk::{walk, WalkStart};
 use super::{Counters, Estimator};
@@ -135,13 +135,20 @@ pub struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// The MIS weight of connection `c` (with edge `e` if it has one):
+    /// 1 for a strategy run alone, else the O(1) recursive weight. Unit
+    /// tests also compute the explicit reference weight and compare.
     #[inline]
-    fn weight(&self, c: &Connection, mis: &mut MisScratch) -> f64 {
+    fn weight(&self, c: &Connection, e: Option<&Edge>, mis: &mut MisScratch) -> f64 {
         if self.est.only.is_some() {
-            1.0
-        } else {
-            mis::weight(self.dens, self.est, c, mis)
+            return 1.0;
         }
+        let w = mis::weight_fast(self.dens, self.est, c, e);
+        #[cfg(test)]
+        mis.check(self.dens, self.est, c, w);
+        #[cfg(not(test))]
+        let _ = mis;
+        w
     }
 
     /// Radiance (a point or spot light's intensity, a directional light's
@@ -211,10 +218,26 @@ impl Ctx<'_> {
         counters: &mut Counters,
     ) -> Option<(u32, f64)> {
         let w = direction(z, y);
-        let g = if y.is_infinite() {
-            abs_cos(z.n, w)
+        let cz = abs_cos(z.n, w);
+        let edge = if y.is_infinite() {
+            Edge {
+                w,
+                to_z: cz,
+                to_y: 1.0,
+            }
         } else {
-            abs_cos(z.n, w) * abs_cos(y.n, w) / (y.p - z.p).length_squared()
+            let inv_d2 = 1.0 / (y.p - z.p).length_squared();
+            Edge {
+                w,
+                to_z: cz * inv_d2,
+                to_y: abs_cos(y.n, w) * inv_d2,
+            }
+        };
+        // G = |cos θ_z| |cos θ_y| / d² (|cos θ_z| toward infinity).
+        let g = if y.is_infinite() {
+            cz
+        } else {
+            edge.to_z * abs_cos(y.n, w)
         };
         let fy = self.scatter(y, -w, TransportMode::Importance);
         let (bin, fz) = self.eye_side(z, w, bin)?;
@@ -228,7 +251,7 @@ impl Ctx<'_> {
         } else {
             self.scene.geometry.visible(z.p, z.prim, y.p, y.prim)
         };
-        visible.then(|| (bin, value * self.weight(c, mis)))
+        visible.then(|| (bin, value * self.weight(c, Some(&edge), mis)))
     }
 
     /// Strategy (s, t) with t ≥ 1: returns (bin, weighted contribution).
@@ -256,7 +279,7 @@ impl Ctx<'_> {
             // The eye subpath found an emitter by itself.
             let z = &eye[t - 1];
             let le = self.emitted(z, z.wo);
-            return (le > 0.0).then(|| (bin, z.beta * le * self.weight(&c, mis)));
+            return (le > 0.0).then(|| (bin, z.beta * le * self.weight(&c, None, mis)));
         }
         if s == 1 {
             // Next-event estimation: a fresh light sample toward z_{t−1}.
@@ -321,7 +344,7 @@ impl Ctx<'_> {
             light0: None,
             sensor0: None,
         };
-        Some((b, y.beta * we * self.weight(&c, mis)))
+        Some((b, y.beta * we * self.weight(&c, None, mis)))
     }
 }
 

@@ -1,6 +1,16 @@
 //! Multiple importance sampling weights over the (s, t) strategies
 //! (THEORY.md §6; Veach 1997 §10.2; pbrt 3rd ed. §16.3.4).
 //!
+//! Two implementations of one formula: [`weight`], which writes out the
+//! densities of the whole path and sums over every strategy (O(path
+//! length); the reference, and what tests/mis.rs checks), and
+//! [`weight_fast`], which the estimator uses: the sums over the strategies
+//! that differ from (s, t) only inside one subpath are kept per subpath
+//! vertex ([`prepare`]), so a connection costs four direction densities and
+//! O(1) arithmetic (the recursion of Georgiev 2012, "Implementing vertex
+//! connection and merging", written in the pL/pE ratios below). Unit tests
+//! check that the two agree on the paths of every analytic scene.
+//!
 //! For a complete path x₀ … x_{n−1} (x₀ on a light, x_{n−1} on the sensor)
 //! made by strategy s, let pL[i] be the density of x_i when generated from
 //! the light side and pE[i] when generated from the eye side. Then
@@ -10,8 +20,9 @@
 //! contributes the same factor to every strategy that can use it.
 
 use super::vertex::{Densities, Role, Vertex};
-use super::{Estimator, Heuristic};
+use super::{Estimator, Heuristic, Strategies};
 use crate::bsdf::TransportMode;
+use glam::DVec3;
 
 /// Per-thread buffers for the weight computation (no allocation per path).
 #[derive(Default)]
@@ -19,6 +30,28 @@ pub struct MisScratch {
     pl: Vec<f64>,
     pe: Vec<f64>,
     delta: Vec<bool>,
+    /// Unit tests: connections checked, and the largest relative
+    /// difference between the fast and the reference weight.
+    #[cfg(test)]
+    pub(crate) checked: (u64, f64),
+}
+
+#[cfg(test)]
+impl MisScratch {
+    /// Compare the fast weight `fast` with the reference [`weight`].
+    pub(crate) fn check(&mut self, d: &Densities, est: &Estimator, c: &Connection, fast: f64) {
+        let reference = weight(d, est, c, self);
+        let diff = (fast - reference).abs() / reference.abs().max(1e-300);
+        let (n, worst) = self.checked;
+        self.checked = (
+            n + 1,
+            if diff.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.max(diff)
+            },
+        );
+    }
 }
 
 #[inline]
@@ -73,7 +106,7 @@ impl Connection<'_> {
 pub fn weight(d: &Densities, est: &Estimator, c: &Connection, scratch: &mut MisScratch) -> f64 {
     let (s, t) = (c.s, c.t);
     let n = s + t;
-    let MisScratch { pl, pe, delta } = scratch;
+    let MisScratch { pl, pe, delta, .. } = scratch;
     pl.clear();
     pe.clear();
     delta.clear();
@@ -139,9 +172,7 @@ pub fn weight(d: &Densities, est: &Estimator, c: &Connection, scratch: &mut MisS
             };
         }
     }
-    let light_hittable = d
-        .light_of(c.x(0))
-        .is_some_and(|l| !d.scene.lights.lights[l as usize].is_delta());
+    let light_hittable = d.light_hittable(c.x(0));
     let sensor_hittable = d.group.intersectable_shape().is_some();
     let valid = |sp: usize| -> bool {
         if !est.strategies.allows(sp, n - sp) {
@@ -173,6 +204,138 @@ pub fn weight(d: &Densities, est: &Estimator, c: &Connection, scratch: &mut MisS
         if valid(i) {
             sum += powr(r);
         }
+    }
+    1.0 / (1.0 + sum)
+}
+
+/// The edge of a connection with s ≥ 1 and t ≥ 1, between light-side
+/// vertex y and eye-side vertex z, as the contribution computed it.
+#[derive(Clone, Copy, Debug)]
+pub struct Edge {
+    /// Unit direction from z toward y (y's `wo` if y is at infinity).
+    pub w: DVec3,
+    /// Area factor at z of a density leaving y: |cos θ_z| / d² (|cos θ_z|
+    /// if y is at infinity, see [`Densities::pdf_dir`]).
+    pub to_z: f64,
+    /// Area factor at y of a density leaving z: |cos θ_y| / d² (1 if y is
+    /// at infinity, whose "position" is a direction).
+    pub to_y: f64,
+}
+
+#[inline]
+fn ratio(heuristic: Heuristic, num: f64, den: f64) -> f64 {
+    let r = remap0(num) / remap0(den);
+    match heuristic {
+        Heuristic::Balance => r,
+        Heuristic::Power => r * r,
+    }
+}
+
+/// Store in each vertex of a subpath the partial MIS sum [`weight_fast`]
+/// needs. With r_k = (pdf_rev/pdf_fwd)^β at vertex k of either subpath
+/// (for an eye vertex the ratio pL/pE, for a light vertex pE/pL), and
+/// `valid(j)` whether the strategy that takes j vertices from this side is
+/// possible, S_0 = valid(0) and S_j = valid(j) + r_{j−1} S_{j−1}: the sum of
+/// p_{other}/p_j over the strategies that take at most j vertices from this
+/// side, relative to the one taking exactly j, as far as it depends on this
+/// subpath alone. `valid(0)` is whether the other side's endpoint can be hit
+/// (`endpoint_hittable`), `valid(j)` for j ≥ 1 that neither vertex j − 1
+/// nor j is a delta vertex.
+pub fn prepare(path: &mut [Vertex], endpoint_hittable: bool, heuristic: Heuristic) {
+    let mut sum = if endpoint_hittable { 1.0 } else { 0.0 };
+    let mut prev: Option<Vertex> = None;
+    for v in path.iter_mut() {
+        if let Some(p) = prev {
+            let valid = !p.delta && !v.delta;
+            sum = f64::from(u8::from(valid)) + ratio(heuristic, p.pdf_rev, p.pdf_fwd) * sum;
+        }
+        v.mis_sum = sum;
+        prev = Some(*v);
+    }
+}
+
+/// The MIS weight of connection `c` (edge `e` when s ≥ 1 and t ≥ 1), in
+/// O(1): the same value as [`weight`] for the strategy subsets of
+/// [`Strategies`], given subpaths that went through [`prepare`].
+///
+/// 1/w = 1 + E + L, with E the sum over strategies with fewer eye vertices
+/// and L over those with fewer light vertices. E = a_{t−1}·(valid(t−1) +
+/// a_{t−2}·S_{t−2}), a_k the eye ratio pL/pE at z_k with the two densities the
+/// connection changes (z_{t−1} generated from y, z_{t−2} generated through
+/// z_{t−1}) and S the stored sum of z_{t−2}; L likewise on the light side.
+/// Path and light tracing keep only the first term of one side.
+pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Edge>) -> f64 {
+    let (s, t) = (c.s, c.t);
+    let h = est.heuristic;
+    let all = est.strategies == Strategies::Bdpt;
+    let imp = TransportMode::Importance;
+    let rad = TransportMode::Radiance;
+    let mut sum = 0.0;
+    // Eye side: strategy (s + 1, t − 1) and, for bdpt, those below it.
+    if t >= 1 && est.strategies.allows(s + 1, t - 1) {
+        let z = c.x(s);
+        let pl = match (s, e) {
+            (0, _) => d.light_origin(z),
+            (_, Some(e)) => {
+                let y = c.x(s - 1);
+                let role = if s == 1 {
+                    Role::LightEnd
+                } else {
+                    Role::Scatter
+                };
+                d.pdf_dir(y, role, y.wo, -e.w, imp) * e.to_z
+            }
+            _ => 0.0,
+        };
+        let mut inner = if t == 1 {
+            f64::from(u8::from(d.group.intersectable_shape().is_some()))
+        } else {
+            f64::from(u8::from(!c.x(s + 1).delta))
+        };
+        if all && t >= 2 {
+            let zp = c.x(s + 1);
+            let pl_next = match (s, e) {
+                (0, _) => d.pdf_dir(z, Role::LightEnd, z.wo, z.wo, imp),
+                (_, Some(e)) => d.pdf_dir(z, Role::Scatter, e.w, z.wo, imp),
+                _ => 0.0,
+            } * z.g_rev;
+            inner += ratio(h, pl_next, zp.pdf_fwd) * zp.mis_sum;
+        }
+        sum += ratio(h, pl, z.pdf_fwd) * inner;
+    }
+    // Light side: strategy (s − 1, t + 1) and, for bdpt, those below it.
+    if s >= 1 && est.strategies.allows(s - 1, t + 1) {
+        let y = c.x(s - 1);
+        let pe = match (t, e) {
+            (0, _) => d.sensor_origin(y),
+            (_, Some(e)) => {
+                let z = c.x(s);
+                let role = if t == 1 {
+                    Role::SensorEnd
+                } else {
+                    Role::Scatter
+                };
+                d.pdf_dir(z, role, z.wo, e.w, rad) * e.to_y
+            }
+            _ => 0.0,
+        };
+        let mut inner = if s == 1 {
+            f64::from(u8::from(d.light_hittable(y)))
+        } else {
+            // y_{s−1} is the path's last vertex when t = 0.
+            let y_delta = t == 0 && d.group.delta_direction();
+            f64::from(u8::from(!c.x(s - 2).delta && !y_delta))
+        };
+        if all && s >= 2 {
+            let yp = c.x(s - 2);
+            let pe_next = match (t, e) {
+                (0, _) => d.pdf_dir(y, Role::SensorEnd, y.wo, y.wo, rad),
+                (_, Some(e)) => d.pdf_dir(y, Role::Scatter, -e.w, y.wo, rad),
+                _ => 0.0,
+            } * y.g_rev;
+            inner += ratio(h, pe_next, yp.pdf_fwd) * yp.mis_sum;
+        }
+        sum += ratio(h, pe, y.pdf_fwd) * inner;
     }
     1.0 / (1.0 + sum)
 }

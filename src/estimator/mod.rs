@@ -186,6 +186,14 @@ pub fn trace_pair(
         connect::start_light_subpath(scene, sampler, max_vertices, light, counters);
     }
 
+    // The per-vertex partial sums of the recursive MIS weight.
+    if est.only.is_none() && est.strategies == Strategies::Bdpt {
+        mis::prepare(eye, g.intersectable_shape().is_some(), est.heuristic);
+        if let Some(y0) = light.first() {
+            let hittable = dens.light_hittable(y0);
+            mis::prepare(light, hittable, est.heuristic);
+        }
+    }
     let mut emit = |b: u32, v: f64, counters: &mut Counters| {
         if v.is_finite() {
             if v != 0.0 {
@@ -223,5 +231,104 @@ pub fn trace_pair(
                 emit(b, v, counters);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The recursive MIS weight against the explicit reference weight, on
+    //! every connection of the paths of every shipped scene.
+
+    use super::*;
+    use std::path::Path;
+
+    fn scenes() -> Vec<(String, Scene)> {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut out = Vec::new();
+        let mut pairs: Vec<(String, String)> = vec![
+            ("scenes/default.json".into(), "sensors/default.json".into()),
+            (
+                "scenes/cornell_box.json".into(),
+                "sensors/cornell_box.json".into(),
+            ),
+            ("scenes/cornell.json".into(), "sensors/cornell.json".into()),
+        ];
+        let mut names: Vec<String> = std::fs::read_dir(root.join("sensors/analytic"))
+            .expect("sensors/analytic")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        for n in names {
+            pairs.push((
+                format!("scenes/analytic/{n}"),
+                format!("sensors/analytic/{n}"),
+            ));
+        }
+        for (sc, se) in pairs {
+            let scene = crate::cli::load_files(&root.join(&sc), &root.join(&se)).expect(&sc);
+            out.push((sc, scene));
+        }
+        // Cameras of every kind, the lens in the scene, meters, fluence.
+        let sensors = r#"{ "sensors": [
+          { "name": "lens", "type": "thin_lens", "position": [0, -0.9, 1.0], "look_at": [0, 0.5, 0.8],
+            "up": [0, 0, 1], "fov_deg": 80, "resolution": [4, 3], "aperture_radius": 0.1,
+            "focus_distance": 1.2, "lens_in_scene": true },
+          { "name": "film", "type": "thin_lens", "position": [0, -0.9, 1.0], "look_at": [0, 0.5, 0.8],
+            "up": [0, 0, 1], "resolution": [4, 3], "aperture_radius": 0.05, "focus_distance": 1.2,
+            "quantity": "irradiance", "focal_length": 0.05, "film_size": [0.036, 0.024] },
+          { "name": "pinhole", "type": "thin_lens", "position": [0, -0.9, 1.0], "look_at": [0, 0.5, 0.8],
+            "up": [0, 0, 1], "fov_deg": 60, "resolution": [4, 3] } ] }"#;
+        let text = std::fs::read_to_string(root.join("scenes/default.json")).expect("default");
+        let scene = crate::cli::load_texts(&text, "default", sensors, "cameras").expect("cameras");
+        out.push(("default + cameras".into(), scene));
+        out
+    }
+
+    #[test]
+    fn fast_weights_equal_the_reference() {
+        let mut total = 0;
+        for (name, scene) in scenes() {
+            for strategies in [Strategies::Bdpt, Strategies::Path, Strategies::Light] {
+                for heuristic in [Heuristic::Balance, Heuristic::Power] {
+                    let est = Estimator {
+                        strategies,
+                        heuristic,
+                        max_depth: None,
+                        only: None,
+                    };
+                    let mut scratch = Scratch::default();
+                    let mut counters = Counters::default();
+                    for group in 0..scene.sensors.len() as u32 {
+                        let bins = scene.sensors[group as usize].bins();
+                        for it in 0..1000u64 {
+                            let bin = (it % bins as u64) as u32;
+                            let mut sampler = Sampler::new(&[9, group as u64, it], None);
+                            trace_pair(
+                                &scene,
+                                &est,
+                                group,
+                                bin,
+                                &mut sampler,
+                                &mut scratch,
+                                &mut counters,
+                                &mut |_, _| {},
+                            );
+                        }
+                    }
+                    let (n, worst) = scratch.mis.checked;
+                    assert!(
+                        worst < 1e-9,
+                        "{name} {} {heuristic:?}: fast and reference weights differ by {worst:e} (relative) over {n} connections",
+                        strategies.name()
+                    );
+                    println!(
+                        "{name} {} {heuristic:?}: {n} connections, worst {worst:e}",
+                        strategies.name()
+                    );
+                    total += n;
+                }
+            }
+        }
+        assert!(total > 100_000, "only {total} connections checked");
     }
 }

@@ -59,6 +59,14 @@ pub struct Vertex {
     pub delta: bool,
     /// Sensor bin (sensor endpoints).
     pub bin: u32,
+    /// Turns a solid-angle density at this vertex toward its subpath
+    /// predecessor into that predecessor's density: |cos θ| at the
+    /// predecessor / distance² (1 if the predecessor is at infinity, |cos θ|
+    /// alone if this vertex is). 0 for endpoints, which have none.
+    pub g_rev: f64,
+    /// The MIS partial sum of the subpath up to this vertex (recursive
+    /// MIS, see `mis::prepare`); 0 until it is computed.
+    pub mis_sum: f64,
 }
 
 impl Vertex {
@@ -76,6 +84,8 @@ impl Vertex {
             pdf_rev: 0.0,
             delta,
             bin,
+            g_rev: 0.0,
+            mis_sum: 0.0,
         }
     }
 
@@ -93,6 +103,8 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             bin: 0,
+            g_rev: 0.0,
+            mis_sum: 0.0,
         }
     }
 
@@ -110,6 +122,8 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             bin: 0,
+            g_rev: 0.0,
+            mis_sum: 0.0,
         }
     }
 
@@ -129,6 +143,8 @@ impl Vertex {
             pdf_rev: 0.0,
             delta: false,
             bin: 0,
+            g_rev: 0.0,
+            mis_sum: 0.0,
         }
     }
 
@@ -149,6 +165,24 @@ pub fn direction(a: &Vertex, b: &Vertex) -> DVec3 {
     } else {
         (b.p - a.p).normalize()
     }
+}
+
+/// The factor [`Vertex::g_rev`] of a vertex `v` whose subpath predecessor
+/// is `prev`.
+#[inline]
+pub fn reverse_factor(v: &Vertex, prev: &Vertex) -> f64 {
+    if prev.is_infinite() {
+        return 1.0;
+    }
+    if v.is_infinite() {
+        return abs_cos(prev.n, v.wo);
+    }
+    let d = prev.p - v.p;
+    let d2 = d.length_squared();
+    if d2 == 0.0 {
+        return 0.0;
+    }
+    abs_cos(prev.n, d / d2.sqrt()) / d2
 }
 
 /// Convert a solid-angle density at `from` toward `to` into the density of
@@ -212,20 +246,43 @@ impl Densities<'_> {
         mode: TransportMode,
     ) -> f64 {
         let wi = direction(v, next);
-        let pdf_solid = match role {
+        if role == Role::LightEnd && v.is_infinite() {
+            // Environment or directional light → surface: the disk's
+            // 1/(πR²) projected.
+            return self.pdf_dir(v, role, wi, wi, mode) * abs_cos(next.n, v.wo);
+        }
+        let wo = match (role, prev) {
+            (Role::Scatter, Some(prev)) => direction(v, prev),
+            (Role::Scatter, None) => return 0.0,
+            _ => wi,
+        };
+        to_area(self.pdf_dir(v, role, wo, wi, mode), v, next)
+    }
+
+    /// Solid-angle density of leaving `v` along `wi` in role `role`; `wo`
+    /// points toward the vertex `v` was reached from (scatterers only). A
+    /// light at infinity has the density 1/(πR²) of its disk instead,
+    /// which a factor |cos θ| at the next vertex turns into an area density.
+    #[inline]
+    pub fn pdf_dir(
+        &self,
+        v: &Vertex,
+        role: Role,
+        wo: DVec3,
+        wi: DVec3,
+        mode: TransportMode,
+    ) -> f64 {
+        match role {
             Role::Scatter => {
-                let (Some(n), Some(prev)) = (v.n, prev) else {
+                let Some(n) = v.n else {
                     return 0.0;
                 };
-                let wo = direction(v, prev);
                 self.scene.materials[v.material as usize].pdf(n, wo, wi, mode)
             }
             Role::LightEnd => {
                 if v.is_infinite() {
-                    // Environment or directional light → surface: the
-                    // disk's 1/(πR²) projected.
                     let r = self.scene.radius;
-                    return abs_cos(next.n, v.wo) / (PI * r * r);
+                    return 1.0 / (PI * r * r);
                 }
                 let Some(l) = self.light_of(v) else {
                     return 0.0;
@@ -242,8 +299,15 @@ impl Densities<'_> {
                 let bin = self.sensor_bin(v);
                 self.group.pdf_dir(bin, v.p, v.n, wi)
             }
-        };
-        to_area(pdf_solid, v, next)
+        }
+    }
+
+    /// Whether eye subpaths can hit the light that light-endpoint vertex
+    /// `v` belongs to (strategy s = 0 exists for its paths).
+    #[inline]
+    pub fn light_hittable(&self, v: &Vertex) -> bool {
+        self.light_of(v)
+            .is_some_and(|l| !self.scene.lights.lights[l as usize].is_delta())
     }
 
     /// The bin of a sensor-endpoint vertex.

@@ -2,7 +2,7 @@
 //! 1997 §10.2): one function for both directions, parametrised by the
 //! transport mode.
 
-use super::vertex::{to_area, Kind, Vertex};
+use super::vertex::{reverse_factor, to_area, Kind, Vertex};
 use super::Counters;
 use crate::bsdf::TransportMode;
 use crate::geometry::Ray;
@@ -62,7 +62,11 @@ pub fn walk(
         let Some(hit) = scene.geometry.intersect(&ray, from) else {
             // An eye ray that escapes reaches the environment (s = 0).
             if mode == TransportMode::Radiance && scene.lights.environment.is_some() {
-                path.push(Vertex::environment(ray.origin, ray.dir, beta, pdf_dir));
+                let mut v = Vertex::environment(ray.origin, ray.dir, beta, pdf_dir);
+                if let Some(prev) = path.last() {
+                    v.g_rev = reverse_factor(&v, prev);
+                }
+                path.push(v);
             }
             return;
         };
@@ -79,8 +83,11 @@ pub fn walk(
             pdf_rev: 0.0,
             delta: false,
             bin: 0,
+            g_rev: 0.0,
+            mis_sum: 0.0,
         };
         let prev_index = path.len() - 1;
+        v.g_rev = reverse_factor(&v, &path[prev_index]);
         v.pdf_fwd = match area_factor.take() {
             Some(f) => f * hit.n.dot(ray.dir).abs(),
             None => to_area(pdf_dir, &path[prev_index], &v),
@@ -113,8 +120,7 @@ pub fn walk(
             pdf_rev = 0.0;
             pdf_next = 0.0;
         }
-        let cur = path[prev_index + 1];
-        path[prev_index].pdf_rev = to_area(pdf_rev, &cur, &path[prev_index]);
+        path[prev_index].pdf_rev = pdf_rev * v.g_rev;
         // Russian roulette on the per-bounce weight: survival min(1, r)
         // keeps the throughput bounded, so variance stays finite even at
         // albedo 0.99 (DESIGN.md, "Error estimates").

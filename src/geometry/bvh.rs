@@ -94,6 +94,10 @@ pub struct Geometry {
     bounds: (DVec3, DVec3),
     sibling_eps: f64,
     plane_tol: f64,
+    /// Per primitive: a point of its plane and its unit normal, for planar
+    /// primitives of owners with several primitives (the only ones whose
+    /// plane the end-point rules use).
+    planes: Vec<Option<(DVec3, DVec3)>>,
 }
 
 impl fmt::Debug for Geometry {
@@ -149,7 +153,25 @@ impl Geometry {
             (Some(bvh), slots)
         };
 
+        let mut per_owner = std::collections::HashMap::new();
+        for p in &prims {
+            *per_owner.entry(p.owner).or_insert(0u32) += 1;
+        }
+        let planes = prims
+            .iter()
+            .map(|p| {
+                let point = match p.shape {
+                    Shape::Rectangle { center, .. } | Shape::Disk { center, .. } => Some(center),
+                    Shape::Triangle { p } => Some(p[0]),
+                    Shape::Sphere { .. } => None,
+                };
+                point
+                    .filter(|_| per_owner[&p.owner] > 1)
+                    .map(|point| (point, p.shape.normal_at(point)))
+            })
+            .collect();
         Geometry {
+            planes,
             prims,
             slots,
             bvh,
@@ -180,14 +202,7 @@ impl Geometry {
     /// The end point on `prim`, for a segment leaving it along `away`.
     fn end(&self, prim: Option<u32>, away: DVec3) -> Option<End> {
         let p = prim?;
-        let shape = &self.prim(p).shape;
-        let point = match *shape {
-            Shape::Rectangle { center, .. } | Shape::Disk { center, .. } => Some(center),
-            Shape::Triangle { p } => Some(p[0]),
-            Shape::Sphere { .. } => None,
-        };
-        let plane = point.and_then(|point| {
-            let n = shape.normal_at(point);
+        let plane = self.planes[p as usize].and_then(|(point, n)| {
             let side = away.dot(n);
             (side != 0.0).then(|| (point, n * side.signum()))
         });

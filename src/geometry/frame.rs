@@ -98,29 +98,27 @@ impl Frame {
     ) -> Option<(TraversalRay, f64)> {
         let d = DVec3::select(d.abs().cmplt(DVec3::splat(TINY_DIR)), DVec3::ZERO, d);
         let ol = self.to_local(o);
-        let (mut t0, mut t1) = (0.0_f64, t_max * self.scale);
-        for axis in 0..3 {
-            let (oa, da) = (ol[axis], d[axis]);
-            let (lo, hi) = (self.clip_min[axis], self.clip_max[axis]);
-            if da == 0.0 {
-                if oa < lo || oa > hi {
-                    return None;
-                }
-                continue;
-            }
-            let (ta, tb) = ((lo - oa) / da, (hi - oa) / da);
-            t0 = t0.max(ta.min(tb));
-            t1 = t1.min(ta.max(tb));
-        }
-        if t0 > t1 {
+        // One reciprocal per axis, used for the clip slabs and (rounded) for
+        // the traversal: |d| ≥ TINY_DIR keeps it finite in f32, and its sign
+        // is the direction's. A zero component gives ±∞ slab distances
+        // (the origin inside that slab: no constraint; outside: a miss) or
+        // NaN for an origin exactly on a clip plane, which f64::min/max
+        // ignore, leaving +∞/−∞: a miss, correct since nothing lies on the
+        // clip box.
+        let zero = d.cmpeq(DVec3::ZERO);
+        let inv = DVec3::select(zero, DVec3::splat(f64::INFINITY), DVec3::ONE / d);
+        let ta = (self.clip_min - ol) * inv;
+        let tb = (self.clip_max - ol) * inv;
+        let near = ta.min(tb);
+        let far = ta.max(tb);
+        let t0 = near.max_element().max(0.0);
+        let t1 = far.min_element().min(t_max * self.scale);
+        if t0.is_nan() || t1.is_nan() || t0 > t1 {
             return None;
         }
         let origin = (ol + t0 * d).as_vec3a();
         let direction = d.as_vec3a();
-        // Computed from the f32 direction so that its sign agrees with the
-        // `direction < 0` tests obvhs uses to pick slab planes.
-        let inv = |c: f32| if c == 0.0 { HUGE_INV } else { 1.0 / c };
-        let inv_direction = Vec3A::new(inv(direction.x), inv(direction.y), inv(direction.z));
+        let inv_direction = DVec3::select(zero, DVec3::splat(HUGE_INV as f64), inv).as_vec3a();
         let tmax = if t1.is_finite() {
             ((t1 - t0) as f32).next_up()
         } else {

@@ -17,6 +17,10 @@
 //! 2⁻²⁴ resolution, which keeps every coordinate exactly uniform.
 
 use super::rng::Rng;
+use sobol_burley::parts::{
+    hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_rev, Int4,
+};
+use std::sync::OnceLock;
 
 /// How the leading dimensions are sampled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,10 +44,79 @@ const SETS: usize = 7;
 /// 2⁻²⁴ (the f32 step of the Sobol' values) / 2³² (the jitter's bits).
 const JITTER: f64 = 1.0 / (1u64 << 56) as f64;
 
+/// The Sobol' generator matrices of the sets, applied to each hex digit of
+/// the top 16 bits of a (bit-reversed) index: `[set][digit][value]`. The
+/// sequence is linear over GF(2) in the index bits, so a point is the XOR of
+/// four entries, the same value `sobol_burley::parts::sobol_int4_rev` finds
+/// by looping over the index's set bits (up to 16 XORs of four lanes).
+type DigitTable = [[[[u32; 4]; 16]; 4]; SETS];
+
+fn digit_table() -> &'static DigitTable {
+    static TABLE: OnceLock<Box<DigitTable>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = Box::new([[[[0u32; 4]; 16]; 4]; SETS]);
+        for (set, digits) in t.iter_mut().enumerate() {
+            for (d, values) in digits.iter_mut().enumerate() {
+                for (v, lanes) in values.iter_mut().enumerate() {
+                    let index_rev = (v as u32) << (28 - 4 * d);
+                    for (lane, x) in lanes.iter_mut().enumerate() {
+                        *x = sobol_rev(index_rev, (4 * set + lane) as u32);
+                    }
+                }
+            }
+        }
+        t
+    })
+}
+
+/// The leading dimensions of one pair: point `index` of the scrambled
+/// sequence, computed as `sobol_burley::sample_4d(index, set, scramble)`
+/// does (and bit-identical to it), with the index shuffle done once per pair
+/// and the matrix product by table.
+struct Qmc {
+    table: &'static DigitTable,
+    /// The top 16 bits of the shuffled, bit-reversed index.
+    digits: u32,
+    scramble: u32,
+}
+
+impl Qmc {
+    fn new(index: u32, scramble: u32) -> Self {
+        // As in `sobol_burley::sample_4d`.
+        let shuffled = owen_scramble_rev(index.reverse_bits(), hash(scramble ^ 0x79c68e4a));
+        Qmc {
+            table: digit_table(),
+            digits: shuffled >> 16,
+            scramble,
+        }
+    }
+
+    #[inline]
+    fn sample_4d(&self, set: usize) -> [f32; 4] {
+        let t = &self.table[set];
+        let d = self.digits as usize;
+        let mut x = [0u32; 4];
+        for (k, row) in t.iter().enumerate() {
+            let e = &row[(d >> (12 - 4 * k)) & 15];
+            for (a, b) in x.iter_mut().zip(e) {
+                *a ^= b;
+            }
+        }
+        // Owen scrambling per dimension, as in `sobol_burley::sample_4d`.
+        let seed = self.scramble.wrapping_mul(0x9c8f2d3b);
+        let scramble = Int4::from([seed; 4])
+            ^ Int4::from([set as u32; 4])
+            ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]);
+        owen_scramble_int4_rev(Int4::from(x), hash_int4(scramble))
+            .reverse_bits()
+            .to_f32_norm()
+    }
+}
+
 /// Random numbers for one pair.
 pub struct Sampler {
     rng: Rng,
-    qmc: Option<(u32, u32)>,
+    qmc: Option<Qmc>,
     cache: [[f64; 4]; SETS],
     have: u8,
 }
@@ -55,7 +128,7 @@ impl Sampler {
     pub fn new(key: &[u64], qmc: Option<(u32, u32)>) -> Self {
         Sampler {
             rng: Rng::from_key(key),
-            qmc,
+            qmc: qmc.map(|(index, scramble)| Qmc::new(index, scramble)),
             cache: [[0.0; 4]; SETS],
             have: 0,
         }
@@ -70,9 +143,9 @@ impl Sampler {
     #[inline]
     fn set(&mut self, s: usize) -> [f64; 4] {
         if self.have & (1 << s) == 0 {
-            self.cache[s] = match self.qmc {
-                Some((index, scramble)) => {
-                    let q = sobol_burley::sample_4d(index, s as u32, scramble);
+            self.cache[s] = match &self.qmc {
+                Some(qmc) => {
+                    let q = qmc.sample_4d(s);
                     // 32 random bits below each f32 value's 2⁻²⁴ step.
                     let (a, b) = (self.rng.next_u64(), self.rng.next_u64());
                     let bits = [a as u32, (a >> 32) as u32, b as u32, (b >> 32) as u32];
@@ -181,5 +254,20 @@ mod tests {
         }
         assert!(cells.iter().all(|&c| c == 1), "not stratified");
         assert!((mean / 1024.0 - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn table_points_equal_the_crates_points() {
+        let mut rng = Rng::from_key(&[7]);
+        for _ in 0..20000 {
+            let index = (rng.next_u64() & 0xffff) as u32;
+            let scramble = rng.next_u64() as u32;
+            let q = Qmc::new(index, scramble);
+            for set in 0..SETS {
+                let ours = q.sample_4d(set);
+                let theirs = sobol_burley::sample_4d(index, set as u32, scramble);
+                assert_eq!(ours.map(f32::to_bits), theirs.map(f32::to_bits));
+            }
+        }
     }
 }
