@@ -191,6 +191,73 @@ fn film_irradiance_matches_the_thin_lens() {
     }
 }
 
+/// Strategy (1, 1) alone (a light point joined to a lens point, weight 1)
+/// on the emitter plane, 12 seeds × 1024 iterations, both cameras: its
+/// contributions are bounded (docs/cameras.md, "Variance of light tracing
+/// into a camera"), so its replicate error bars must be honest.
+///
+/// - Against the exact image: with R = 32 replicates each z is close to
+///   Student-t with ν = 31, E[z²] = ν/(ν−2), Var[z²] =
+///   3ν²/((ν−2)(ν−4)) − E[z²]²; the mean over the n = 12·63·2 values must
+///   lie within 4 of its standard deviations, widened by 1.25 for the
+///   (measured, small at this count) correlation of neighbouring pixels.
+/// - Without the exact image: the spread of each pixel's estimate across
+///   the seeds (11 dof) against its mean reported σ², summed over the
+///   pixels, ratio 1 within 4 × 1.25 × √(2/11/126).
+/// - The pooled estimate of every pixel within 4.5 σ of the exact one.
+#[test]
+fn light_to_lens_error_bars_are_honest() {
+    let scene = emitter_plane(false);
+    let npix = RES[0] * RES[1];
+    let exact: Vec<f64> = (0..npix).map(pixel_irradiance).collect();
+    let pixel_area = FILM[0] * FILM[1] / npix as f64;
+    let seeds = 12u64;
+    // Per group and pixel, per seed: (value, σ) in irradiance units.
+    let mut est = vec![vec![Vec::new(); npix]; 2];
+    let mut z2 = 0.0;
+    for seed in 1..=seeds {
+        let mut settings = Settings::fixed(Strategies::Light, seed, 1024);
+        settings.estimator.only = Some((1, 1));
+        let r = run(&scene, &settings, &mut |_, _| {});
+        for (g, scale) in [(0, 1.0), (1, pixel_area)] {
+            let t = &r.groups[g].tally;
+            for (i, x) in exact.iter().enumerate() {
+                let (v, e) = (t.mean(i) / scale, t.std_error(i) / scale);
+                assert!(e > 0.0, "group {g} pixel {i} at seed {seed}: σ = 0");
+                z2 += ((v - x) / e).powi(2);
+                est[g][i].push((v, e));
+            }
+        }
+    }
+    let n = (seeds as usize * npix * 2) as f64;
+    let z2 = z2 / n;
+    let nu = 31.0;
+    let mean = nu / (nu - 2.0);
+    let var = 3.0 * nu * nu / ((nu - 2.0) * (nu - 4.0)) - mean * mean;
+    let tol = 4.0 * 1.25 * (var / n).sqrt();
+    // The seed spread against the reported errors, and the pooled bias.
+    let (mut spread, mut reported, mut zmax) = (0.0, 0.0, 0.0f64);
+    for g in &est {
+        for (px, x) in g.iter().zip(&exact) {
+            let k = px.len() as f64;
+            let m = px.iter().map(|p| p.0).sum::<f64>() / k;
+            spread += px.iter().map(|p| (p.0 - m).powi(2)).sum::<f64>() / (k - 1.0);
+            let s2 = px.iter().map(|p| p.1 * p.1).sum::<f64>() / k;
+            reported += s2;
+            zmax = zmax.max((m - x).abs() / (s2 / k).sqrt());
+        }
+    }
+    let ratio = spread / reported;
+    let ratio_tol = 4.0 * 1.25 * (2.0 / (seeds as f64 - 1.0) / (2 * npix) as f64).sqrt();
+    println!(
+        "(1,1): mean z² = {z2:.3} (expected {mean:.3} ± {tol:.3}), seed spread / reported σ² = \
+         {ratio:.3} (1 ± {ratio_tol:.3}), pooled max |z| = {zmax:.2}"
+    );
+    assert!((z2 - mean).abs() <= tol, "mean z² = {z2}");
+    assert!((ratio - 1.0).abs() <= ratio_tol, "spread / σ² = {ratio}");
+    assert!(zmax <= 4.5, "pooled max |z| = {zmax}");
+}
+
 /// A camera in the default room (radiance mode), 8 × 6 pixels.
 fn room_camera(extra: &str) -> Scene {
     let sensors = format!(
