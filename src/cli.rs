@@ -139,6 +139,20 @@ struct BenchArgs {
     /// Iterations for the parallel-squares case.
     #[arg(long, default_value_t = 2_000_000)]
     spp: u64,
+    /// Run the camera benchmark instead: throughput on the Cornell-box room
+    /// (128×128, max depth 5), then bdpt and path at equal time against a
+    /// long bdpt reference (RMSE), at --resolution².
+    #[arg(long)]
+    camera: bool,
+    /// Camera benchmark: image side in pixels.
+    #[arg(long, default_value_t = 256)]
+    resolution: u32,
+    /// Camera benchmark: iterations per pixel of the reference run.
+    #[arg(long, default_value_t = 1024)]
+    reference_spp: u64,
+    /// Camera benchmark: seconds per equal-time run.
+    #[arg(long, default_value_t = 20.0)]
+    seconds: f64,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -412,6 +426,21 @@ fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
         env!("CARGO_PKG_VERSION"),
         threads
     );
+    if a.camera {
+        check_positive("--seconds", Some(a.seconds))?;
+        if a.resolution == 0 || a.reference_spp == 0 {
+            return Err(usage(
+                "--resolution and --reference-spp: expected at least 1".into(),
+            ));
+        }
+        return pool
+            .install(|| {
+                crate::bench::camera(a.resolution, 128, a.reference_spp, a.seconds, &mut |l| {
+                    println!("{l}")
+                })
+            })
+            .map_err(Failure::from);
+    }
     let cases: [(&str, &str, &str, u64); 2] = [
         ("parallel_squares", SQUARES_SCENE, SQUARES_SENSORS, a.spp),
         (

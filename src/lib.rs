@@ -5,6 +5,7 @@
 //! response I_j and the run produces a measurement vector: value, unit,
 //! standard error and sample count per measurement.
 
+pub mod bench;
 pub mod bsdf;
 pub mod cli;
 pub mod endpoint;

@@ -3,7 +3,7 @@
 //! §10.2.1) times its MIS weight.
 
 use super::mis::{self, Connection, Edge, MisScratch};
-use super::vertex::{direction, Densities, Kind, Vertex};
+use super::vertex::{Densities, Kind, Vertex};
 use super::walk::{walk, WalkStart};
 use super::{Counters, Estimator};
 use crate::bsdf::TransportMode;
@@ -217,7 +217,18 @@ impl Ctx<'_> {
         mis: &mut MisScratch,
         counters: &mut Counters,
     ) -> Option<(u32, f64)> {
-        let w = direction(z, y);
+        // The edge, once: direction, distance and the cosines at both ends.
+        let (w, dist) = if y.is_infinite() {
+            (y.wo, f64::INFINITY)
+        } else {
+            let diff = y.p - z.p;
+            let dist = diff.length();
+            if dist == 0.0 {
+                // Coincident vertices (measure zero): no direction.
+                return None;
+            }
+            (diff / dist, dist)
+        };
         let cz = abs_cos(z.n, w);
         let edge = if y.is_infinite() {
             Edge {
@@ -226,7 +237,7 @@ impl Ctx<'_> {
                 to_y: 1.0,
             }
         } else {
-            let inv_d2 = 1.0 / (y.p - z.p).length_squared();
+            let inv_d2 = 1.0 / (dist * dist);
             Edge {
                 w,
                 to_z: cz * inv_d2,
@@ -249,7 +260,9 @@ impl Ctx<'_> {
         let visible = if y.is_infinite() {
             self.scene.geometry.escapes(z.p, z.prim, w)
         } else {
-            self.scene.geometry.visible(z.p, z.prim, y.p, y.prim)
+            self.scene
+                .geometry
+                .visible_along(z.p, z.prim, w, dist, y.p, y.prim)
         };
         visible.then(|| (bin, value * self.weight(c, Some(&edge), mis)))
     }

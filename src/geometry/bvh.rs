@@ -268,12 +268,26 @@ impl Geometry {
         if len <= 0.0 {
             return true;
         }
+        self.visible_along(a, a_prim, diff / len, len, b, b_prim)
+    }
+
+    /// [`Geometry::visible`] for a caller that already has the unit
+    /// direction `dir` from `a` to `b` and their distance `len` > 0.
+    pub fn visible_along(
+        &self,
+        a: DVec3,
+        a_prim: Option<u32>,
+        dir: DVec3,
+        len: f64,
+        b: DVec3,
+        b_prim: Option<u32>,
+    ) -> bool {
         let q = Query {
             o: a,
-            d: diff / len,
+            d: dir,
             len,
-            from: self.end(a_prim, diff),
-            to: self.end(b_prim, -diff),
+            from: self.end(a_prim, dir),
+            to: self.end(b_prim, -dir),
             b,
         };
         !self.any_hit(&q)

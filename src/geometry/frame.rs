@@ -107,6 +107,18 @@ impl Frame {
         // clip box.
         let zero = d.cmpeq(DVec3::ZERO);
         let inv = DVec3::select(zero, DVec3::splat(f64::INFINITY), DVec3::ONE / d);
+        let inv_direction = DVec3::select(zero, DVec3::splat(HUGE_INV as f64), inv).as_vec3a();
+        if ol.cmpge(self.clip_min).all() && ol.cmple(self.clip_max).all() {
+            // The usual case, an origin inside the scene: nothing to clip.
+            let ray = TraversalRay {
+                origin: ol.as_vec3a(),
+                direction: d.as_vec3a(),
+                inv_direction,
+                tmin: 0.0,
+                tmax: ((t_max * self.scale) as f32).next_up(),
+            };
+            return Some((ray, 0.0));
+        }
         let ta = (self.clip_min - ol) * inv;
         let tb = (self.clip_max - ol) * inv;
         let near = ta.min(tb);
@@ -118,7 +130,6 @@ impl Frame {
         }
         let origin = (ol + t0 * d).as_vec3a();
         let direction = d.as_vec3a();
-        let inv_direction = DVec3::select(zero, DVec3::splat(HUGE_INV as f64), inv).as_vec3a();
         let tmax = if t1.is_finite() {
             ((t1 - t0) as f32).next_up()
         } else {

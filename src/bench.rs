@@ -1,0 +1,177 @@
+//! The camera benchmark (`radsense bench --camera`): throughput and
+//! equal-time error of BDPT against its path-tracing subset on the shipped
+//! Cornell-box-like room (scenes/cornell_box.json: diffuse walls, two
+//! diffuse spheres, one area light), seen by a radiance camera.
+//!
+//! Error is the RMSE over the pixels against a long BDPT reference run,
+//! with the reference's own variance taken out: for independent runs
+//! E[(x − r)²] = MSE(x) + σ_r², so MSE(x) ≈ mean((x − r)²) − mean(σ_r²).
+//! Each run also reports the mean of its own σ², which should match its
+//! MSE if the error bars are honest and the estimator unbiased.
+
+use crate::estimator::Strategies;
+use crate::run::{self, RunResult, Settings, Stop};
+use crate::scene::{InputError, Scene};
+
+/// The room of the benchmark (embedded, so the command runs anywhere).
+pub const CORNELL_SCENE: &str = include_str!("../scenes/cornell_box.json");
+
+/// A radiance camera of `width` × `height` pixels in the room, placed as in
+/// sensors/cornell_box.json.
+pub fn cornell_camera(width: u32, height: u32) -> Result<Scene, InputError> {
+    let sensors = format!(
+        r#"{{ "sensors": [ {{ "name": "cam", "type": "thin_lens", "position": [0.5, 0.5, 2.4],
+        "look_at": [0.5, 0.5, 0.5], "up": [0, 1, 0], "fov_deg": 35,
+        "resolution": [{width}, {height}], "quantity": "radiance" }} ] }}"#
+    );
+    crate::cli::load_texts(CORNELL_SCENE, "cornell_box", &sensors, "camera")
+}
+
+/// Pixel values and standard errors of group 0 of a run.
+fn pixels(r: &RunResult) -> (Vec<f64>, Vec<f64>) {
+    let t = &r.groups[0].tally;
+    (0..t.bins()).map(|i| (t.mean(i), t.std_error(i))).unzip()
+}
+
+/// Error of an image against a reference image.
+#[derive(Clone, Copy, Debug)]
+pub struct ImageError {
+    /// RMSE over the pixels with the reference's variance removed, relative
+    /// to the mean pixel value of the reference.
+    pub rel_rmse: f64,
+    /// sqrt(mean σ²) of the image's own error bars, relative likewise.
+    pub rel_sigma: f64,
+    /// Mean of (x − r)/sqrt(σ_x² + σ_r²): near 0 for an unbiased image
+    /// (its standard error is 1/sqrt(pixels) for independent pixels).
+    pub mean_z: f64,
+    /// (mean pixel of the image) / (mean pixel of the reference) − 1.
+    pub rel_bias: f64,
+}
+
+/// Compare image (`x`, `sx`) with reference (`r`, `sr`).
+pub fn image_error(x: &[f64], sx: &[f64], r: &[f64], sr: &[f64]) -> ImageError {
+    let n = x.len() as f64;
+    let mean_r = r.iter().sum::<f64>() / n;
+    let mean_x = x.iter().sum::<f64>() / n;
+    let mse_raw = x.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n;
+    let var_r = sr.iter().map(|s| s * s).sum::<f64>() / n;
+    let var_x = sx.iter().map(|s| s * s).sum::<f64>() / n;
+    let mean_z = x
+        .iter()
+        .zip(r)
+        .zip(sx.iter().zip(sr))
+        .map(|((a, b), (ea, eb))| (a - b) / (ea * ea + eb * eb).sqrt().max(f64::MIN_POSITIVE))
+        .sum::<f64>()
+        / n;
+    ImageError {
+        rel_rmse: (mse_raw - var_r).max(0.0).sqrt() / mean_r,
+        rel_sigma: var_x.sqrt() / mean_r,
+        mean_z,
+        rel_bias: mean_x / mean_r - 1.0,
+    }
+}
+
+/// Settings for one benchmark run.
+pub fn settings(strategies: Strategies, seed: u64, stop: Stop, max_depth: Option<u32>) -> Settings {
+    let mut s = Settings::fixed(strategies, seed, 1);
+    s.stop = stop;
+    s.estimator.max_depth = max_depth;
+    s
+}
+
+/// Run the camera benchmark, printing as it goes: throughput at
+/// `throughput_res`² with max depth 5 (the rs_pbrt comparison of issue 3),
+/// then at `res`² unbounded depth a reference of `reference_spp` iterations
+/// and, for bdpt and path, a run of `seconds` each and its error.
+pub fn camera(
+    res: u32,
+    throughput_res: u32,
+    reference_spp: u64,
+    seconds: f64,
+    out: &mut dyn FnMut(String),
+) -> Result<(), InputError> {
+    let small = cornell_camera(throughput_res, throughput_res)?;
+    for s in [Strategies::Bdpt, Strategies::Path] {
+        let stop = Stop {
+            spp: Some(64),
+            ..Stop::default()
+        };
+        let r = run::run(&small, &settings(s, 1, stop, Some(5)), &mut |_, _| {});
+        out(format!(
+            "{0}x{0} max depth 5  {1:<5} {2:>9} samples in {3:6.2} s: {4:.3e} samples/s, {5:.3e} rays/s",
+            throughput_res,
+            s.name(),
+            r.paths,
+            r.time_s,
+            r.paths as f64 / r.time_s,
+            r.counters.rays as f64 / r.time_s
+        ));
+    }
+    let scene = cornell_camera(res, res)?;
+    let stop = Stop {
+        spp: Some(reference_spp),
+        ..Stop::default()
+    };
+    let reference = run::run(
+        &scene,
+        &settings(Strategies::Bdpt, 99, stop, None),
+        &mut |_, _| {},
+    );
+    let (r, sr) = pixels(&reference);
+    let e = image_error(&r, &sr, &r, &vec![0.0; sr.len()]);
+    out(format!(
+        "{res}x{res} reference: bdpt, {reference_spp} spp, {:.1} s, {:.3e} samples/s, own relative σ {:.2e}",
+        reference.time_s,
+        reference.paths as f64 / reference.time_s,
+        e.rel_sigma
+    ));
+    for s in [Strategies::Bdpt, Strategies::Path] {
+        let stop = Stop {
+            time: Some(seconds),
+            ..Stop::default()
+        };
+        let run = run::run(&scene, &settings(s, 7, stop, None), &mut |_, _| {});
+        let (x, sx) = pixels(&run);
+        let e = image_error(&x, &sx, &r, &sr);
+        let spp = run.groups[0].tally.n;
+        out(format!(
+            "{res}x{res} {:<5} {spp:>5} spp in {:6.2} s ({:.3e} samples/s): relative RMSE {:.3e} (own σ {:.3e}), efficiency 1/(RMSE² t) {:.3e} /s, mean z {:+.3}, mean-pixel bias {:+.2e}",
+            s.name(),
+            run.time_s,
+            run.paths as f64 / run.time_s,
+            e.rel_rmse,
+            e.rel_sigma,
+            1.0 / (e.rel_rmse * e.rel_rmse * run.time_s),
+            e.mean_z,
+            e.rel_bias
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn image_error_removes_the_reference_variance() {
+        // x = r + 0.1 exactly: RMSE 0.1 (relative 0.1 for a mean of 1)
+        // whatever σ_x; σ_r² = 0.0009 inflates the raw MSE and is removed.
+        let r = vec![1.0; 100];
+        let x: Vec<f64> = (0..100)
+            .map(|i| 1.0 + if i % 2 == 0 { 0.1 } else { -0.1 })
+            .collect();
+        let e = image_error(&x, &[0.1; 100], &r, &[0.0; 100]);
+        assert!((e.rel_rmse - 0.1).abs() < 1e-12 && (e.rel_sigma - 0.1).abs() < 1e-12);
+        assert!(e.mean_z.abs() < 1e-12 && e.rel_bias.abs() < 1e-12);
+        let e2 = image_error(&x, &[0.1; 100], &r, &[0.03; 100]);
+        let expect = (0.01f64 - 0.0009).sqrt();
+        assert!((e2.rel_rmse - expect).abs() < 1e-12, "{}", e2.rel_rmse);
+    }
+
+    #[test]
+    fn the_benchmark_camera_loads() {
+        let s = cornell_camera(16, 8).expect("loads");
+        assert_eq!(s.sensors[0].bins(), 128);
+    }
+}
