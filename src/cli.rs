@@ -126,6 +126,13 @@ struct RunArgs {
     /// Write the measurement vector to this file.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// Write an 8-bit grey PNG quick look of each camera (thin_lens) to this
+    /// file: linear value / white point, then the sRGB curve; the white point
+    /// is the 99.5th percentile of the image's positive pixels (brighter ones
+    /// clip; an all-zero image is black). Several cameras: PATH with
+    /// -<sensor name> before the extension (out.png -> out-cam.png).
+    #[arg(long, value_name = "PATH.png")]
+    preview: Option<PathBuf>,
     /// Format of the output (default: json for -o, a table on the terminal otherwise).
     #[arg(long, value_enum)]
     format: Option<FormatArg>,
@@ -294,6 +301,13 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     for w in &scene.warnings {
         eprintln!("radsense: warning: {w}");
     }
+    // Checked before the run: no camera is bad input, not a late failure.
+    let previews = a
+        .preview
+        .as_deref()
+        .map(|p| run::preview::plan(&scene, p))
+        .transpose()
+        .map_err(usage)?;
     let stop = Stop {
         spp: a.spp.or(if a.time.is_none() && a.rel_error.is_none() {
             Some(DEFAULT_SPP)
@@ -385,6 +399,16 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .map_err(|message| Failure { code: 1, message })?;
     for p in written.iter().filter(|_| !a.quiet) {
         eprintln!("wrote {}", p.display());
+    }
+    if let Some(targets) = &previews {
+        let done = run::preview::write_previews(&scene, &result, targets)
+            .map_err(|message| Failure { code: 1, message })?;
+        for (name, why) in &done.skipped {
+            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
+        }
+        for p in done.paths.iter().filter(|_| !a.quiet) {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

@@ -9,6 +9,7 @@
 
 pub mod image;
 pub mod output;
+pub mod preview;
 pub mod reach;
 pub mod tally;
 
