@@ -41,6 +41,10 @@ pub struct ImageError {
     pub rel_rmse: f64,
     /// sqrt(mean σ²) of the image's own error bars, relative likewise.
     pub rel_sigma: f64,
+    /// The per-pixel relative error, sqrt(mean(((x − r)² − σ_r²)/r²)) over
+    /// the pixels with r > 0 (the square root of the "relMSE" of rendering
+    /// papers): unlike `rel_rmse` not dominated by the brightest pixels.
+    pub pixel_rel_error: f64,
     /// Mean of (x − r)/sqrt(σ_x² + σ_r²): near 0 for an unbiased image
     /// (its standard error is 1/sqrt(pixels) for independent pixels).
     pub mean_z: f64,
@@ -63,7 +67,15 @@ pub fn image_error(x: &[f64], sx: &[f64], r: &[f64], sr: &[f64]) -> ImageError {
         .map(|((a, b), (ea, eb))| (a - b) / (ea * ea + eb * eb).sqrt().max(f64::MIN_POSITIVE))
         .sum::<f64>()
         / n;
+    let (mut rel, mut lit) = (0.0, 0usize);
+    for ((a, b), eb) in x.iter().zip(r).zip(sr) {
+        if *b > 0.0 {
+            rel += ((a - b) * (a - b) - eb * eb) / (b * b);
+            lit += 1;
+        }
+    }
     ImageError {
+        pixel_rel_error: (rel / lit.max(1) as f64).max(0.0).sqrt(),
         rel_rmse: (mse_raw - var_r).max(0.0).sqrt() / mean_r,
         rel_sigma: var_x.sqrt() / mean_r,
         mean_z,
@@ -135,13 +147,15 @@ pub fn camera(
         let e = image_error(&x, &sx, &r, &sr);
         let spp = run.groups[0].tally.n;
         out(format!(
-            "{res}x{res} {:<5} {spp:>5} spp in {:6.2} s ({:.3e} samples/s): relative RMSE {:.3e} (own σ {:.3e}), efficiency 1/(RMSE² t) {:.3e} /s, mean z {:+.3}, mean-pixel bias {:+.2e}",
+            "{res}x{res} {:<5} {spp:>5} spp in {:6.2} s ({:.3e} samples/s): RMSE/mean {:.3e} (own σ {:.3e}), efficiency {:.3e} /s; per-pixel relative error {:.3e}, efficiency {:.3e} /s; mean z {:+.3}, mean-pixel bias {:+.2e}",
             s.name(),
             run.time_s,
             run.paths as f64 / run.time_s,
             e.rel_rmse,
             e.rel_sigma,
             1.0 / (e.rel_rmse * e.rel_rmse * run.time_s),
+            e.pixel_rel_error,
+            1.0 / (e.pixel_rel_error * e.pixel_rel_error * run.time_s),
             e.mean_z,
             e.rel_bias
         ));
@@ -164,6 +178,7 @@ mod tests {
         let e = image_error(&x, &[0.1; 100], &r, &[0.0; 100]);
         assert!((e.rel_rmse - 0.1).abs() < 1e-12 && (e.rel_sigma - 0.1).abs() < 1e-12);
         assert!(e.mean_z.abs() < 1e-12 && e.rel_bias.abs() < 1e-12);
+        assert!((e.pixel_rel_error - 0.1).abs() < 1e-12);
         let e2 = image_error(&x, &[0.1; 100], &r, &[0.03; 100]);
         let expect = (0.01f64 - 0.0009).sqrt();
         assert!((e2.rel_rmse - expect).abs() < 1e-12, "{}", e2.rel_rmse);
