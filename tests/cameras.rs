@@ -3,6 +3,9 @@
 //! |estimate − exact| ≤ 4σ and a relative bound, plus the spread of the
 //! z-scores over the image (mean z² near 1).
 
+#[path = "support/aperture.rs"]
+mod aperture;
+
 use radsense::cli::load_texts;
 use radsense::estimator::Strategies;
 use radsense::run::{image, run, Settings};
@@ -119,22 +122,10 @@ const D: f64 = 0.05 * 2.0 / (2.0 - 0.05);
 const FILM: [f64; 2] = [0.06, 0.04];
 const RES: [usize; 2] = [9, 7];
 
-/// Irradiance at film point (px, py) [m] behind a disk aperture of radius
-/// A at distance D under uniform L = 1: ∫_disk D² / (|p − l|² + D²)² dA_l,
-/// by the midpoint rule in polar coordinates.
+/// Irradiance at film point (px, py) [m] behind the aperture (radius A at
+/// distance D) under uniform L = 1.
 fn film_irradiance(px: f64, py: f64) -> f64 {
-    let (nr, nphi) = (200, 256);
-    let mut sum = 0.0;
-    for i in 0..nr {
-        let r = (i as f64 + 0.5) / nr as f64 * A;
-        for k in 0..nphi {
-            let phi = (k as f64 + 0.5) / nphi as f64 * 2.0 * PI;
-            let (dx, dy) = (px - r * phi.cos(), py - r * phi.sin());
-            let q = dx * dx + dy * dy + D * D;
-            sum += D * D / (q * q) * r;
-        }
-    }
-    sum * (A / nr as f64) * (2.0 * PI / nphi as f64)
+    aperture::film_irradiance(A, D, px, py)
 }
 
 /// Mean irradiance over pixel `bin`'s film area (6 × 6 midpoint rule).

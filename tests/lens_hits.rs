@@ -18,6 +18,9 @@
 //! |z| ≤ 4 and a relative bound, at a fixed seed; mean z² below 2; and the
 //! image's sum, where a bias common to all pixels would show first.
 
+#[path = "support/aperture.rs"]
+mod aperture;
+
 use radsense::cli::load_texts;
 use radsense::estimator::Strategies;
 use radsense::run::{run, Settings};
@@ -106,22 +109,9 @@ fn reflected_radiance() -> f64 {
 }
 
 /// Irradiance at film point (x, y) (tangent coordinates: the film point is
-/// −d (x, y)) under uniform L = 1: ∫_lens d² / (|d (x, y) − l|² + d²)² dA_l
-/// (the disk is symmetric), by the midpoint rule in polar coordinates.
+/// −d (x, y)) under uniform L = 1 (the disk is symmetric).
 fn film_irradiance(x: f64, y: f64) -> f64 {
-    let (nr, nphi) = (200, 256);
-    let (px, py) = (D * x, D * y);
-    let mut sum = 0.0;
-    for i in 0..nr {
-        let r = (i as f64 + 0.5) / nr as f64 * A;
-        for k in 0..nphi {
-            let phi = (k as f64 + 0.5) / nphi as f64 * 2.0 * PI;
-            let (dx, dy) = (px - r * phi.cos(), py - r * phi.sin());
-            let q = dx * dx + dy * dy + D * D;
-            sum += D * D / (q * q) * r;
-        }
-    }
-    sum * (A / nr as f64) * (2.0 * PI / nphi as f64)
+    aperture::film_irradiance(A, D, D * x, D * y)
 }
 
 /// Mean irradiance over pixel `bin` (n × n midpoint rule over its box).

@@ -270,7 +270,16 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
     let all = est.strategies == Strategies::Bdpt;
     let imp = TransportMode::Importance;
     let rad = TransportMode::Radiance;
-    let mut sum = 0.0;
+    // Each side's sum as a fraction num/den, so that the weight costs one
+    // division: side = (n₁/d₁)·(v + (n₂/d₂)·S) = n₁(v d₂ + n₂ S)/(d₁ d₂).
+    let p = |x: f64| {
+        let x = remap0(x);
+        match h {
+            Heuristic::Balance => x,
+            Heuristic::Power => x * x,
+        }
+    };
+    let (mut en, mut ed) = (0.0, 1.0);
     // Eye side: strategy (s + 1, t − 1) and, for bdpt, those below it.
     if t >= 1 && est.strategies.allows(s + 1, t - 1) {
         let z = c.x(s);
@@ -287,11 +296,12 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
             }
             _ => 0.0,
         };
-        let mut inner = if t == 1 {
+        let valid = if t == 1 {
             f64::from(u8::from(d.group.intersectable_shape().is_some()))
         } else {
             f64::from(u8::from(!c.x(s + 1).delta))
         };
+        (en, ed) = (p(pl) * valid, p(z.pdf_fwd));
         if all && t >= 2 {
             let zp = c.x(s + 1);
             let pl_next = match (s, e) {
@@ -299,10 +309,12 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
                 (_, Some(e)) => d.pdf_dir(z, Role::Scatter, e.w, z.wo, imp),
                 _ => 0.0,
             } * z.g_rev;
-            inner += ratio(h, pl_next, zp.pdf_fwd) * zp.mis_sum;
+            let d2 = p(zp.pdf_fwd);
+            en = p(pl) * (valid * d2 + p(pl_next) * zp.mis_sum);
+            ed *= d2;
         }
-        sum += ratio(h, pl, z.pdf_fwd) * inner;
     }
+    let (mut ln, mut ld) = (0.0, 1.0);
     // Light side: strategy (s − 1, t + 1) and, for bdpt, those below it.
     if s >= 1 && est.strategies.allows(s - 1, t + 1) {
         let y = c.x(s - 1);
@@ -319,13 +331,14 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
             }
             _ => 0.0,
         };
-        let mut inner = if s == 1 {
+        let valid = if s == 1 {
             f64::from(u8::from(d.light_hittable(y)))
         } else {
             // y_{s−1} is the path's last vertex when t = 0.
             let y_delta = t == 0 && d.group.delta_direction();
             f64::from(u8::from(!c.x(s - 2).delta && !y_delta))
         };
+        (ln, ld) = (p(pe) * valid, p(y.pdf_fwd));
         if all && s >= 2 {
             let yp = c.x(s - 2);
             let pe_next = match (t, e) {
@@ -333,9 +346,16 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
                 (_, Some(e)) => d.pdf_dir(y, Role::Scatter, -e.w, y.wo, rad),
                 _ => 0.0,
             } * y.g_rev;
-            inner += ratio(h, pe_next, yp.pdf_fwd) * yp.mis_sum;
+            let d2 = p(yp.pdf_fwd);
+            ln = p(pe) * (valid * d2 + p(pe_next) * yp.mis_sum);
+            ld *= d2;
         }
-        sum += ratio(h, pe, y.pdf_fwd) * inner;
     }
-    1.0 / (1.0 + sum)
+    let w = ed * ld / (ed * ld + en * ld + ln * ed);
+    if w.is_finite() {
+        w
+    } else {
+        // The products over- or underflowed: divide side by side.
+        1.0 / (1.0 + en / ed + ln / ld)
+    }
 }

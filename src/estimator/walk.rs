@@ -5,6 +5,7 @@
 use super::vertex::{reverse_factor, to_area, Kind, Vertex};
 use super::Counters;
 use crate::bsdf::TransportMode;
+use crate::endpoint::abs_cos;
 use crate::geometry::Ray;
 use crate::math::sampler::{Sampler, Side};
 use crate::scene::Scene;
@@ -87,11 +88,30 @@ pub fn walk(
             mis_sum: 0.0,
         };
         let prev_index = path.len() - 1;
-        v.g_rev = reverse_factor(&v, &path[prev_index]);
-        v.pdf_fwd = match area_factor.take() {
-            Some(f) => f * hit.n.dot(ray.dir).abs(),
-            None => to_area(pdf_dir, &path[prev_index], &v),
-        };
+        let prev = &path[prev_index];
+        if prev.is_infinite() {
+            v.g_rev = reverse_factor(&v, prev);
+            v.pdf_fwd = match area_factor.take() {
+                Some(f) => f * hit.n.dot(ray.dir).abs(),
+                None => to_area(pdf_dir, prev, &v),
+            };
+        } else {
+            // One square root for both directions of the edge: the same
+            // values as `to_area` and `reverse_factor`, which MIS relies on.
+            let d = v.p - prev.p;
+            let d2 = d.length_squared();
+            let u = d / d2.sqrt();
+            let (g_rev, g_fwd) = if d2 > 0.0 {
+                (abs_cos(prev.n, u) / d2, abs_cos(v.n, u) / d2)
+            } else {
+                (0.0, 0.0)
+            };
+            v.g_rev = g_rev;
+            v.pdf_fwd = match area_factor.take() {
+                Some(f) => f * hit.n.dot(ray.dir).abs(),
+                None => pdf_dir * g_fwd,
+            };
+        }
         path.push(v);
         if path.len() >= limit {
             if path.len() >= SAFETY_MAX_VERTICES {
