@@ -45,9 +45,12 @@ pub struct ImageError {
     /// the pixels with r > 0 (the square root of the "relMSE" of rendering
     /// papers): unlike `rel_rmse` not dominated by the brightest pixels.
     pub pixel_rel_error: f64,
-    /// Mean of (x − r)/sqrt(σ_x² + σ_r²): near 0 for an unbiased image
-    /// (its standard error is 1/sqrt(pixels) for independent pixels).
-    pub mean_z: f64,
+    /// The difference of the image sums in standard errors,
+    /// (Σx − Σr)/sqrt(Σσ_x² + Σσ_r²) (pixels taken as independent): |z| of
+    /// a few at most for an unbiased image. (The mean of the per-pixel z
+    /// is no test of bias at low sample counts: a pixel's error and its
+    /// estimated σ are correlated when its samples are skewed.)
+    pub bias_z: f64,
     /// (mean pixel of the image) / (mean pixel of the reference) − 1.
     pub rel_bias: f64,
 }
@@ -60,13 +63,7 @@ pub fn image_error(x: &[f64], sx: &[f64], r: &[f64], sr: &[f64]) -> ImageError {
     let mse_raw = x.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n;
     let var_r = sr.iter().map(|s| s * s).sum::<f64>() / n;
     let var_x = sx.iter().map(|s| s * s).sum::<f64>() / n;
-    let mean_z = x
-        .iter()
-        .zip(r)
-        .zip(sx.iter().zip(sr))
-        .map(|((a, b), (ea, eb))| (a - b) / (ea * ea + eb * eb).sqrt().max(f64::MIN_POSITIVE))
-        .sum::<f64>()
-        / n;
+    let bias_z = (mean_x - mean_r) * n / ((var_x + var_r) * n).sqrt();
     let (mut rel, mut lit) = (0.0, 0usize);
     for ((a, b), eb) in x.iter().zip(r).zip(sr) {
         if *b > 0.0 {
@@ -78,7 +75,7 @@ pub fn image_error(x: &[f64], sx: &[f64], r: &[f64], sr: &[f64]) -> ImageError {
         pixel_rel_error: (rel / lit.max(1) as f64).max(0.0).sqrt(),
         rel_rmse: (mse_raw - var_r).max(0.0).sqrt() / mean_r,
         rel_sigma: var_x.sqrt() / mean_r,
-        mean_z,
+        bias_z,
         rel_bias: mean_x / mean_r - 1.0,
     }
 }
@@ -147,7 +144,7 @@ pub fn camera(
         let e = image_error(&x, &sx, &r, &sr);
         let spp = run.groups[0].tally.n;
         out(format!(
-            "{res}x{res} {:<5} {spp:>5} spp in {:6.2} s ({:.3e} samples/s): RMSE/mean {:.3e} (own σ {:.3e}), efficiency {:.3e} /s; per-pixel relative error {:.3e}, efficiency {:.3e} /s; mean z {:+.3}, mean-pixel bias {:+.2e}",
+            "{res}x{res} {:<5} {spp:>5} spp in {:6.2} s ({:.3e} samples/s): RMSE/mean {:.3e} (own σ {:.3e}), efficiency {:.3e} /s; per-pixel relative error {:.3e}, efficiency {:.3e} /s; mean-pixel bias {:+.2e} ({:+.2}σ)",
             s.name(),
             run.time_s,
             run.paths as f64 / run.time_s,
@@ -156,8 +153,8 @@ pub fn camera(
             1.0 / (e.rel_rmse * e.rel_rmse * run.time_s),
             e.pixel_rel_error,
             1.0 / (e.pixel_rel_error * e.pixel_rel_error * run.time_s),
-            e.mean_z,
-            e.rel_bias
+            e.rel_bias,
+            e.bias_z
         ));
     }
     Ok(())
@@ -177,7 +174,7 @@ mod tests {
             .collect();
         let e = image_error(&x, &[0.1; 100], &r, &[0.0; 100]);
         assert!((e.rel_rmse - 0.1).abs() < 1e-12 && (e.rel_sigma - 0.1).abs() < 1e-12);
-        assert!(e.mean_z.abs() < 1e-12 && e.rel_bias.abs() < 1e-12);
+        assert!(e.bias_z.abs() < 1e-12 && e.rel_bias.abs() < 1e-12);
         assert!((e.pixel_rel_error - 0.1).abs() < 1e-12);
         let e2 = image_error(&x, &[0.1; 100], &r, &[0.03; 100]);
         let expect = (0.01f64 - 0.0009).sqrt();
