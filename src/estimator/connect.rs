@@ -250,8 +250,9 @@ impl Ctx<'_> {
         } else {
             edge.to_z * abs_cos(y.n, w)
         };
-        let fy = self.scatter(y, -w, TransportMode::Importance);
+        // The eye side first: a camera rejects most directions outright.
         let (bin, fz) = self.eye_side(z, w, bin)?;
+        let fy = self.scatter(y, -w, TransportMode::Importance);
         let value = y.beta * fy * g * fz * z.beta;
         if value == 0.0 {
             return None;

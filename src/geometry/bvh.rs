@@ -98,6 +98,8 @@ pub struct Geometry {
     /// primitives of owners with several primitives (the only ones whose
     /// plane the end-point rules use).
     planes: Vec<Option<(DVec3, DVec3)>>,
+    /// Per primitive: its unit normal if it is planar.
+    normals: Vec<Option<DVec3>>,
 }
 
 impl fmt::Debug for Geometry {
@@ -157,6 +159,16 @@ impl Geometry {
         for p in &prims {
             *per_owner.entry(p.owner).or_insert(0u32) += 1;
         }
+        let normals = prims
+            .iter()
+            .map(|p| match p.shape {
+                Shape::Sphere { .. } => None,
+                Shape::Rectangle { center, .. } | Shape::Disk { center, .. } => {
+                    Some(p.shape.normal_at(center))
+                }
+                Shape::Triangle { p: v } => Some(p.shape.normal_at(v[0])),
+            })
+            .collect();
         let planes = prims
             .iter()
             .map(|p| {
@@ -171,6 +183,7 @@ impl Geometry {
             })
             .collect();
         Geometry {
+            normals,
             planes,
             prims,
             slots,
@@ -191,6 +204,18 @@ impl Geometry {
     /// hits or from the caller's own primitive list).
     pub fn prim(&self, i: u32) -> &Prim {
         &self.prims[i as usize]
+    }
+
+    /// A point of primitive `i` for the unit square sample `u`, uniform by
+    /// area, with its front unit normal ([`Shape::sample_area`], with the
+    /// normal of a planar primitive computed once).
+    #[inline]
+    pub fn sample_prim(&self, i: u32, u: [f64; 2]) -> (DVec3, DVec3) {
+        let shape = &self.prims[i as usize].shape;
+        match self.normals[i as usize] {
+            Some(n) => (shape.sample_position(u), n),
+            None => shape.sample_area(u),
+        }
     }
 
     /// World bounds `(min, max)` of all primitives (metres); a degenerate

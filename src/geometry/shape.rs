@@ -100,23 +100,10 @@ impl Shape {
     /// square-root parametrisation.
     pub fn sample_area(&self, u: [f64; 2]) -> (DVec3, DVec3) {
         match *self {
-            Shape::Rectangle {
-                center,
-                u: eu,
-                v: ev,
-            } => {
-                let p = center + (2.0 * u[0] - 1.0) * eu + (2.0 * u[1] - 1.0) * ev;
-                (p, eu.cross(ev).normalize())
+            Shape::Rectangle { u: eu, v: ev, .. } => {
+                (self.sample_position(u), eu.cross(ev).normalize())
             }
-            Shape::Disk {
-                center,
-                normal,
-                radius,
-            } => {
-                let (x, y) = concentric_disk(u);
-                let (e1, e2) = normal.any_orthonormal_pair();
-                (center + radius * (x * e1 + y * e2), normal)
-            }
+            Shape::Disk { normal, .. } => (self.sample_position(u), normal),
             Shape::Sphere { center, radius } => {
                 let z = 1.0 - 2.0 * u[0];
                 // (1−z)(1+z) = 4u0(1−u0) avoids the cancellation of 1 − z² at the poles.
@@ -133,6 +120,29 @@ impl Shape {
                 let q = p[0] + b1 * (p[1] - p[0]) + b2 * (p[2] - p[0]);
                 (q, triangle_normal(&p))
             }
+        }
+    }
+
+    /// The point of [`Shape::sample_area`] alone (for callers that know the
+    /// normal of a planar shape).
+    #[inline]
+    pub fn sample_position(&self, u: [f64; 2]) -> DVec3 {
+        match *self {
+            Shape::Rectangle {
+                center,
+                u: eu,
+                v: ev,
+            } => center + (2.0 * u[0] - 1.0) * eu + (2.0 * u[1] - 1.0) * ev,
+            Shape::Disk {
+                center,
+                normal,
+                radius,
+            } => {
+                let (x, y) = concentric_disk(u);
+                let (e1, e2) = normal.any_orthonormal_pair();
+                center + radius * (x * e1 + y * e2)
+            }
+            _ => self.sample_area(u).0,
         }
     }
 

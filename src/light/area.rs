@@ -45,7 +45,7 @@ impl AreaLight {
     pub fn sample_point(&self, geometry: &Geometry, u_prim: f64, u: [f64; 2]) -> EndpointPoint {
         let (i, _, _) = self.prim_dist.sample(u_prim);
         let prim = self.first_prim + i as u32;
-        let (p, n) = geometry.prim(prim).shape.sample_area(u);
+        let (p, n) = geometry.sample_prim(prim, u);
         EndpointPoint {
             p,
             n: Some(n),
