@@ -301,3 +301,26 @@ fn time_budget_stops_the_run() {
     assert!(v["time_s"].as_f64().expect("time") <= 1.5);
     assert!(start.elapsed().as_secs_f64() < 20.0);
 }
+
+/// The camera benchmark checks its arguments before running anything.
+#[test]
+fn camera_benchmark_rejects_bad_arguments() {
+    for (args, name) in [
+        (&["bench", "--camera", "--seconds=0"][..], "--seconds"),
+        (&["bench", "--camera", "--seconds=nan"][..], "--seconds"),
+        (
+            &["bench", "--camera", "--resolution", "0"][..],
+            "--resolution",
+        ),
+        (
+            &["bench", "--camera", "--reference-spp", "0"][..],
+            "--reference-spp",
+        ),
+    ] {
+        let o = radsense(args);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(name), "{args:?}: {err}");
+        assert!(!text(&o.stdout).contains("samples/s"), "{args:?} ran");
+    }
+}
