@@ -229,26 +229,25 @@ impl Ctx<'_> {
             }
             (diff / dist, dist)
         };
+        // G = |cos θ_z| |cos θ_y| / d² (|cos θ_z| toward infinity), and the
+        // factors MIS needs.
         let cz = abs_cos(z.n, w);
-        let edge = if y.is_infinite() {
-            Edge {
+        let (edge, g) = if y.is_infinite() {
+            let edge = Edge {
                 w,
                 to_z: cz,
                 to_y: 1.0,
-            }
+            };
+            (edge, cz)
         } else {
             let inv_d2 = 1.0 / (dist * dist);
-            Edge {
+            let cy = abs_cos(y.n, w);
+            let edge = Edge {
                 w,
                 to_z: cz * inv_d2,
-                to_y: abs_cos(y.n, w) * inv_d2,
-            }
-        };
-        // G = |cos θ_z| |cos θ_y| / d² (|cos θ_z| toward infinity).
-        let g = if y.is_infinite() {
-            cz
-        } else {
-            edge.to_z * abs_cos(y.n, w)
+                to_y: cy * inv_d2,
+            };
+            (edge, edge.to_z * cy)
         };
         // The eye side first: a camera rejects most directions outright.
         let (bin, fz) = self.eye_side(z, w, bin)?;

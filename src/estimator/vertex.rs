@@ -133,18 +133,7 @@ impl Vertex {
     pub fn distant(light: u32, p: DVec3, w: DVec3, pdf_fwd: f64) -> Self {
         Vertex {
             kind: Kind::Distant(light),
-            p,
-            n: None,
-            prim: None,
-            material: 0,
-            wo: w,
-            beta: 1.0 / pdf_fwd,
-            pdf_fwd,
-            pdf_rev: 0.0,
-            delta: false,
-            bin: 0,
-            g_rev: 0.0,
-            mis_sum: 0.0,
+            ..Vertex::environment(p, w, 1.0 / pdf_fwd, pdf_fwd)
         }
     }
 
