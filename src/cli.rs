@@ -430,15 +430,9 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
 /// Write to a temporary file beside `path`, then rename: a reader never
 /// sees a partial output file.
 fn write_atomically(path: &Path, text: &str) -> Result<(), Failure> {
-    let tmp = path.with_extension("radsense-partial");
-    let fail = |e: std::io::Error| Failure {
+    run::output::write_atomically(path, text.as_bytes()).map_err(|e| Failure {
         code: 1,
         message: format!("{}: cannot write output: {e}", path.display()),
-    };
-    std::fs::write(&tmp, text).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
     })
 }
 

@@ -294,6 +294,40 @@ fn small_aperture_tends_to_the_pinhole() {
 /// `image` writes value and σ channels that match the measurement vector,
 /// relative to the sensor file; a 256 × 256 camera runs.
 #[test]
+fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
+    let dir = std::env::temp_dir().join(format!("radsense-exr-fail-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let sensors = dir.join("cams.json");
+    // The image's directory does not exist.
+    std::fs::write(
+        &sensors,
+        r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, -0.9, 1.0],
+        "look_at": [0, 0.5, 0.8], "up": [0, 0, 1], "fov_deg": 80, "resolution": [8, 6],
+        "image": "missing/cam.exr" } ] }"#,
+    )
+    .expect("write");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
+        .args([
+            "run",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/default.json"),
+        ])
+        .arg("--sensors")
+        .arg(&sensors)
+        .args(["--spp", "2", "--quiet"])
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("missing/cam.exr") && err.contains("cannot write image"),
+        "{err}"
+    );
+    let img = dir.join("missing/cam.exr");
+    assert!(!img.exists() && !radsense::run::output::partial_path(&img).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn cli_writes_the_exr_image() {
     let dir = std::env::temp_dir().join(format!("radsense-cam-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("sub")).expect("dir");
@@ -340,6 +374,8 @@ fn cli_writes_the_exr_image() {
         .all_attributes()
         .from_file(dir.join("sub/img/cam.exr"))
         .expect("reads the image");
+    // Written through a temporary file that is gone once it is in place.
+    assert!(!radsense::run::output::partial_path(&dir.join("sub/img/cam.exr")).exists());
     let px = &img.layer_data.channel_data.pixels;
     for k in [0usize, 1000, 256 * 128 + 128, 256 * 256 - 1] {
         let (y, e) = px[k];

@@ -77,7 +77,7 @@ fn json_output_follows_the_contract() {
         err > 0.0 && (value - 0.6277684).abs() < 5.0 * err,
         "{value} ± {err}"
     );
-    assert!(!path.with_extension("radsense-partial").exists());
+    assert!(!radsense::run::output::partial_path(&path).exists());
 }
 
 #[test]

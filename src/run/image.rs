@@ -27,9 +27,14 @@ pub fn write_exr(
             let i = pos.y() * width + pos.x();
             (values[i] as f32, errors[i] as f32)
         });
+    // Encoded in memory, then written through a temporary file and a
+    // rename: a failed write never leaves a partial image behind.
+    let mut bytes = std::io::Cursor::new(Vec::new());
     Image::from_channels((width, height), channels)
         .write()
-        .to_file(path)
+        .to_buffered(&mut bytes)
+        .map_err(|e| format!("{}: cannot write image: {e}", path.display()))?;
+    super::output::write_atomically(path, bytes.get_ref())
         .map_err(|e| format!("{}: cannot write image: {e}", path.display()))
 }
 

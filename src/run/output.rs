@@ -5,6 +5,27 @@ use super::{RunResult, Settings};
 use crate::scene::Scene;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The temporary file an output is written to before it is renamed into
+/// place: `<path>.radsense-partial`.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".radsense-partial");
+    PathBuf::from(s)
+}
+
+/// Write `bytes` to `path` through [`partial_path`] and a rename, so that
+/// a reader never finds a partial file at `path` (a failed write removes
+/// the temporary and leaves `path` as it was).
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = partial_path(path);
+    let done = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    done
+}
 
 /// One measurement row.
 #[derive(Clone, Debug, PartialEq)]

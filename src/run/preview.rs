@@ -195,12 +195,8 @@ pub fn write_previews(
             .map_err(|e| format!("{}: {e}", t.path.display()))?;
         files.push((t.path.clone(), png));
     }
-    // `<file>.radsense-partial`: distinct from the `-o` output's temporary.
-    let tmp = |p: &Path| {
-        let mut s = p.as_os_str().to_owned();
-        s.push(".radsense-partial");
-        PathBuf::from(s)
-    };
+    // All temporaries first, then all renames: every preview or none.
+    let tmp = |p: &Path| super::output::partial_path(p);
     let clean = |n: usize| {
         for (p, _) in &files[..n] {
             let _ = std::fs::remove_file(tmp(p));
