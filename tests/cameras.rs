@@ -291,31 +291,35 @@ fn small_aperture_tends_to_the_pinhole() {
     );
 }
 
-/// `image` writes value and σ channels that match the measurement vector,
-/// relative to the sensor file; a 256 × 256 camera runs.
-#[test]
-fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
-    let dir = std::env::temp_dir().join(format!("radsense-exr-fail-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    let sensors = dir.join("cams.json");
-    // The image's directory does not exist.
-    std::fs::write(
-        &sensors,
-        r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, -0.9, 1.0],
-        "look_at": [0, 0.5, 0.8], "up": [0, 0, 1], "fov_deg": 80, "resolution": [8, 6],
-        "image": "missing/cam.exr" } ] }"#,
-    )
-    .expect("write");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
+/// Write the sensor file `sensors` (JSON text) at `path` and run the CLI on
+/// the default room with it and `args`.
+fn run_default_room(path: &std::path::Path, sensors: &str, args: &[&str]) -> std::process::Output {
+    std::fs::write(path, sensors).expect("write");
+    std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
         .args([
             "run",
             concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/default.json"),
         ])
         .arg("--sensors")
-        .arg(&sensors)
-        .args(["--spp", "2", "--quiet"])
+        .arg(path)
+        .args(args)
         .output()
-        .expect("runs");
+        .expect("runs")
+}
+
+/// A camera whose `image` goes to a directory that does not exist: exit
+/// code 1 naming the file, and neither the image nor its temporary left.
+#[test]
+fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
+    let dir = std::env::temp_dir().join(format!("radsense-exr-fail-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let o = run_default_room(
+        &dir.join("cams.json"),
+        r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, -0.9, 1.0],
+        "look_at": [0, 0.5, 0.8], "up": [0, 0, 1], "fov_deg": 80, "resolution": [8, 6],
+        "image": "missing/cam.exr" } ] }"#,
+        &["--spp", "2", "--quiet"],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
@@ -327,32 +331,29 @@ fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `image` writes value and σ channels that match the measurement vector,
+/// relative to the sensor file; a 256 × 256 camera runs.
 #[test]
 fn cli_writes_the_exr_image() {
     let dir = std::env::temp_dir().join(format!("radsense-cam-{}", std::process::id()));
-    std::fs::create_dir_all(dir.join("sub")).expect("dir");
-    let sensors = dir.join("sub/cams.json");
-    std::fs::write(
-        &sensors,
+    std::fs::create_dir_all(dir.join("sub/img")).expect("dir");
+    let out = dir.join("out.json");
+    let o = run_default_room(
+        &dir.join("sub/cams.json"),
         r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, -0.9, 1.0],
         "look_at": [0, 0.5, 0.8], "up": [0, 0, 1], "fov_deg": 80, "resolution": [256, 256],
         "image": "img/cam.exr" } ] }"#,
-    )
-    .expect("write");
-    std::fs::create_dir_all(dir.join("sub/img")).expect("dir");
-    let out = dir.join("out.json");
-    let st = std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args([
-            "run",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/default.json"),
-        ])
-        .arg("--sensors")
-        .arg(&sensors)
-        .args(["--spp", "2", "--estimator", "path", "--quiet", "-o"])
-        .arg(&out)
-        .status()
-        .expect("runs");
-    assert!(st.success());
+        &[
+            "--spp",
+            "2",
+            "--estimator",
+            "path",
+            "--quiet",
+            "-o",
+            out.to_str().expect("utf-8"),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).expect("out")).expect("json");
     let rows = v["measurements"].as_array().expect("rows");

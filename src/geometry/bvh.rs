@@ -94,12 +94,9 @@ pub struct Geometry {
     bounds: (DVec3, DVec3),
     sibling_eps: f64,
     plane_tol: f64,
-    /// Per primitive: a point of its plane and its unit normal, for planar
-    /// primitives of owners with several primitives (the only ones whose
-    /// plane the end-point rules use).
+    /// Per primitive: a point of its plane and its unit normal if it is
+    /// planar (the end-point rules and area sampling use them).
     planes: Vec<Option<(DVec3, DVec3)>>,
-    /// Per primitive: its unit normal if it is planar.
-    normals: Vec<Option<DVec3>>,
 }
 
 impl fmt::Debug for Geometry {
@@ -155,20 +152,6 @@ impl Geometry {
             (Some(bvh), slots)
         };
 
-        let mut per_owner = std::collections::HashMap::new();
-        for p in &prims {
-            *per_owner.entry(p.owner).or_insert(0u32) += 1;
-        }
-        let normals = prims
-            .iter()
-            .map(|p| match p.shape {
-                Shape::Sphere { .. } => None,
-                Shape::Rectangle { center, .. } | Shape::Disk { center, .. } => {
-                    Some(p.shape.normal_at(center))
-                }
-                Shape::Triangle { p: v } => Some(p.shape.normal_at(v[0])),
-            })
-            .collect();
         let planes = prims
             .iter()
             .map(|p| {
@@ -177,13 +160,10 @@ impl Geometry {
                     Shape::Triangle { p } => Some(p[0]),
                     Shape::Sphere { .. } => None,
                 };
-                point
-                    .filter(|_| per_owner[&p.owner] > 1)
-                    .map(|point| (point, p.shape.normal_at(point)))
+                point.map(|point| (point, p.shape.normal_at(point)))
             })
             .collect();
         Geometry {
-            normals,
             planes,
             prims,
             slots,
@@ -212,8 +192,8 @@ impl Geometry {
     #[inline]
     pub fn sample_prim(&self, i: u32, u: [f64; 2]) -> (DVec3, DVec3) {
         let shape = &self.prims[i as usize].shape;
-        match self.normals[i as usize] {
-            Some(n) => (shape.sample_position(u), n),
+        match self.planes[i as usize] {
+            Some((_, n)) => (shape.sample_position(u), n),
             None => shape.sample_area(u),
         }
     }
