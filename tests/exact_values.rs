@@ -39,29 +39,10 @@ fn parallel_rectangles(x: [f64; 2], y: [f64; 2], xi: [f64; 2], eta: [f64; 2], c:
 
 /// 2 ∫₀¹ g(μ) μ dμ by composite Gauss–Legendre (8 points, `panels` panels).
 fn cosine_average(g: impl Fn(f64) -> f64, panels: usize) -> f64 {
-    const X: [f64; 4] = [
-        0.1834346424956498,
-        0.525532409916329,
-        0.7966664774136267,
-        0.9602898564975363,
-    ];
-    const W: [f64; 4] = [
-        0.362683783378362,
-        0.3137066458778873,
-        0.2223810344533745,
-        0.1012285362903763,
-    ];
-    let h = 1.0 / panels as f64;
-    let mut sum = 0.0;
-    for k in 0..panels {
-        let c = (k as f64 + 0.5) * h;
-        for (x, w) in X.iter().zip(W) {
-            for mu in [c - 0.5 * h * x, c + 0.5 * h * x] {
-                sum += w * 0.5 * h * g(mu) * mu;
-            }
-        }
-    }
-    2.0 * sum
+    2.0 * gauss_nodes(0.0, 1.0, panels)
+        .into_iter()
+        .map(|(mu, w)| w * g(mu) * mu)
+        .sum::<f64>()
 }
 
 /// Mirror case: receiver [0, 1]×[−.5, .5] at z = 0.25 sees the emitter's
