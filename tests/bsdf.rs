@@ -359,3 +359,31 @@ fn chi2_rejects_a_wrong_pdf() {
     let z = chi2_z(&b, &|wi| wrong.pdf(DVec3::Z, wo, wi, RAD), wo, 9);
     assert!(z > 10.0, "z = {z}");
 }
+
+/// The fused evaluation of a connection edge gives exactly what `eval` and
+/// `pdf` give separately, both ways, for every material and for pairs on
+/// the same and on opposite sides.
+#[test]
+fn eval_pair_equals_eval_and_pdf_both_ways() {
+    let materials = [
+        Bsdf::Diffuse(radsense::bsdf::diffuse::Diffuse { reflectance: 0.7 }),
+        ggx(0.3, 0.9),
+        ggx(0.0, 0.5),
+        Bsdf::Mirror(Mirror { reflectance: 0.9 }),
+    ];
+    let n = dir(0.3, 1.1);
+    let mut checked = 0;
+    for b in &materials {
+        for (to, po) in [(0.2, 0.4), (1.2, 2.9), (2.5, 5.0)] {
+            for (ti, pi) in [(0.7, 3.3), (1.5, 0.1), (2.9, 1.0)] {
+                let (wo, wi) = (dir(to, po), dir(ti, pi));
+                let e = b.eval_pair(n, wo, wi);
+                assert_eq!(e.f, b.eval(n, wo, wi, RAD));
+                assert_eq!(e.pdf, b.pdf(n, wo, wi, RAD));
+                assert_eq!(e.pdf_rev, b.pdf(n, wi, wo, IMP));
+                checked += usize::from(e.f > 0.0 && e.pdf > 0.0 && e.pdf_rev > 0.0);
+            }
+        }
+    }
+    assert!(checked >= 6, "only {checked} pairs with nonzero values");
+}

@@ -1,6 +1,6 @@
 //! Lambertian reflection: f = ρ/π on the side the light arrives on.
 
-use super::{cosine_on_side, BsdfSample};
+use super::{cosine_on_side, BsdfSample, PairEval};
 use crate::math::warp::cosine_hemisphere_pdf;
 use glam::DVec3;
 use std::f64::consts::FRAC_1_PI;
@@ -45,6 +45,22 @@ impl Diffuse {
     }
 
     /// Density of [`Diffuse::sample`]: |cos θi|/π on wo's side.
+    /// [`Diffuse::eval`] and [`Diffuse::pdf`] both ways from two dot
+    /// products (the same expressions, so the same values).
+    #[inline]
+    pub fn eval_pair(&self, n: DVec3, wo: DVec3, wi: DVec3) -> PairEval {
+        let (co, ci) = (wo.dot(n), wi.dot(n));
+        if co * ci > 0.0 {
+            PairEval {
+                f: self.reflectance * FRAC_1_PI,
+                pdf: cosine_hemisphere_pdf(ci.abs()),
+                pdf_rev: cosine_hemisphere_pdf(co.abs()),
+            }
+        } else {
+            PairEval::default()
+        }
+    }
+
     #[inline]
     pub fn pdf(&self, n: DVec3, wo: DVec3, wi: DVec3) -> f64 {
         let (co, ci) = (wo.dot(n), wi.dot(n));

@@ -46,6 +46,21 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+/// A BSDF evaluated at one pair of directions, as a connection edge needs
+/// it (Mitsuba 3's `eval_pdf`, extended to the reverse direction): the
+/// value and both sampling densities from one set of dot products.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairEval {
+    /// f(wo, wi) [sr⁻¹].
+    pub f: f64,
+    /// Solid-angle density of sampling wi given wo [sr⁻¹].
+    pub pdf: f64,
+    /// Solid-angle density of sampling wo given wi [sr⁻¹] (the same pair
+    /// seen from the other subpath; densities do not depend on the
+    /// transport mode).
+    pub pdf_rev: f64,
+}
+
 /// A material's BSDF.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Bsdf {
@@ -94,6 +109,22 @@ impl Bsdf {
             Bsdf::Diffuse(d) => d.pdf(n, wo, wi),
             Bsdf::Mirror(_) | Bsdf::Dielectric(_) => 0.0,
             Bsdf::Conductor(c) => c.pdf(n, wo, wi),
+        }
+    }
+
+    /// f(wo, wi) and the densities of wi given wo and of wo given wi in
+    /// one evaluation: the same values as [`Bsdf::eval`] and [`Bsdf::pdf`]
+    /// both ways (a unit test checks it), for connections.
+    #[inline]
+    pub fn eval_pair(&self, n: DVec3, wo: DVec3, wi: DVec3) -> PairEval {
+        match self {
+            Bsdf::Diffuse(d) => d.eval_pair(n, wo, wi),
+            Bsdf::Mirror(_) | Bsdf::Dielectric(_) => PairEval::default(),
+            Bsdf::Conductor(c) => PairEval {
+                f: c.eval(n, wo, wi),
+                pdf: c.pdf(n, wo, wi),
+                pdf_rev: c.pdf(n, wi, wo),
+            },
         }
     }
 

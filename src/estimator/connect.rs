@@ -3,16 +3,17 @@
 //! §10.2.1) times its MIS weight.
 
 use super::mis::{self, Connection, Edge, MisScratch};
-use super::vertex::{Densities, Kind, Vertex};
+use super::vertex::{Densities, Kind, Role, Vertex};
 use super::walk::{walk, WalkStart};
 use super::{Counters, Estimator};
-use crate::bsdf::TransportMode;
+use crate::bsdf::{PairEval, TransportMode};
 use crate::endpoint::{abs_cos, EndpointPoint};
 use crate::light::Light;
 use crate::math::sampler::{Sampler, Side};
 use crate::math::{frame::Frame, warp};
 use crate::scene::Scene;
 use crate::sensor::SensorGroup;
+use glam::DVec3;
 use std::f64::consts::PI;
 
 /// Sample a light by power and start a light subpath from it (importance
@@ -156,7 +157,7 @@ impl Ctx<'_> {
     /// endpoint, the environment, or a surface point of an emitter that an
     /// eye subpath hit.
     #[inline]
-    fn emitted(&self, v: &Vertex, w: glam::DVec3) -> f64 {
+    fn emitted(&self, v: &Vertex, w: DVec3) -> f64 {
         let Some(l) = self.dens.light_of(v) else {
             return 0.0;
         };
@@ -169,31 +170,56 @@ impl Ctx<'_> {
         }
     }
 
-    /// What a light-side or scattering vertex contributes toward `w` at a
-    /// connection: the BSDF at a surface, L_e at a light endpoint.
+    /// A light-side connection end toward `w` (from y): its factor in the
+    /// contribution (the BSDF at a surface, L_e at a light endpoint), its
+    /// density of leaving toward `w` in its role, and (surfaces) its
+    /// density of scattering from `w` back to its predecessor.
     #[inline]
-    fn scatter(&self, v: &Vertex, w: glam::DVec3, mode: TransportMode) -> f64 {
-        match v.kind {
-            Kind::Surface => {
-                let Some(n) = v.n else { return 0.0 };
-                self.scene.materials[v.material as usize].eval(n, v.wo, w, mode)
-            }
-            Kind::Light(_) | Kind::Environment | Kind::Distant(_) => self.emitted(v, w),
-            Kind::Sensor => 0.0,
+    fn light_end(&self, y: &Vertex, w: DVec3) -> PairEval {
+        match y.kind {
+            Kind::Surface => self.surface_end(y, w),
+            Kind::Light(_) | Kind::Environment | Kind::Distant(_) => PairEval {
+                f: self.emitted(y, w),
+                pdf: self
+                    .dens
+                    .pdf_dir(y, Role::LightEnd, w, w, TransportMode::Importance),
+                pdf_rev: 0.0,
+            },
+            Kind::Sensor => PairEval::default(),
         }
     }
 
-    /// The eye-side factor of a connection toward `w` and the bin the
-    /// contribution lands in: at a sensor endpoint W_e and the bin the
-    /// sensor's one lookup gives (a camera's pixel follows from the
-    /// direction), elsewhere the BSDF and the eye subpath's `bin`. A sensor
-    /// whose bin follows from the direction must not let its direction
-    /// density depend on the vertex's (hint) bin, which MIS reads.
+    /// The BSDF of surface vertex `v` for its own `wo` and `w`, both ways.
     #[inline]
-    fn eye_side(&self, z: &Vertex, w: glam::DVec3, bin: u32) -> Option<(u32, f64)> {
+    fn surface_end(&self, v: &Vertex, w: DVec3) -> PairEval {
+        match v.n {
+            Some(n) => self.scene.materials[v.material as usize].eval_pair(n, v.wo, w),
+            None => PairEval::default(),
+        }
+    }
+
+    /// The eye-side connection end toward `w` (from z) and the bin the
+    /// contribution lands in: at a sensor endpoint W_e, its direction
+    /// density and the bin of the sensor's one lookup (a camera's pixel
+    /// follows from the direction), elsewhere the BSDF both ways and the eye
+    /// subpath's `bin`. A sensor whose bin follows from the direction must
+    /// not let its direction density depend on the vertex's (hint) bin,
+    /// which the reference MIS weight reads.
+    #[inline]
+    fn eye_end(&self, z: &Vertex, w: DVec3, bin: u32) -> Option<(u32, PairEval)> {
         match z.kind {
-            Kind::Sensor => self.group.importance_at(z.p, z.n, z.bin, w),
-            _ => Some((bin, self.scatter(z, w, TransportMode::Radiance))),
+            Kind::Sensor => {
+                let (b, we, pdf) = self.group.importance_and_pdf(z.p, z.n, z.bin, w)?;
+                Some((
+                    b,
+                    PairEval {
+                        f: we,
+                        pdf,
+                        pdf_rev: 0.0,
+                    },
+                ))
+            }
+            _ => Some((bin, self.surface_end(z, w))),
         }
     }
 
@@ -207,7 +233,8 @@ impl Ctx<'_> {
     /// the environment) and eye-side vertex `z` (possibly a fresh sensor
     /// point) by one edge: β_y f_y G f_z β_z, if unoccluded, times the MIS
     /// weight of connection `c`; with the bin it lands in (`bin` unless `z`
-    /// is a sensor endpoint, see [`Ctx::eye_side`]).
+    /// is a sensor endpoint, see [`Ctx::eye_end`]). Each end is evaluated
+    /// once, for the contribution and the MIS densities together.
     fn join(
         &self,
         y: &Vertex,
@@ -229,30 +256,23 @@ impl Ctx<'_> {
             }
             (diff / dist, dist)
         };
+        // The eye side first: a camera rejects most directions outright.
+        let (bin, ez) = self.eye_end(z, w, bin)?;
+        if ez.f == 0.0 {
+            return None;
+        }
+        let ey = self.light_end(y, -w);
         // G = |cos θ_z| |cos θ_y| / d² (|cos θ_z| toward infinity), and the
-        // factors MIS needs.
+        // area factors MIS needs.
         let cz = abs_cos(z.n, w);
-        let (edge, g) = if y.is_infinite() {
-            let edge = Edge {
-                w,
-                to_z: cz,
-                to_y: 1.0,
-            };
-            (edge, cz)
+        let (to_z, to_y, g) = if y.is_infinite() {
+            (cz, 1.0, cz)
         } else {
             let inv_d2 = 1.0 / (dist * dist);
             let cy = abs_cos(y.n, w);
-            let edge = Edge {
-                w,
-                to_z: cz * inv_d2,
-                to_y: cy * inv_d2,
-            };
-            (edge, edge.to_z * cy)
+            (cz * inv_d2, cy * inv_d2, cz * inv_d2 * cy)
         };
-        // The eye side first: a camera rejects most directions outright.
-        let (bin, fz) = self.eye_side(z, w, bin)?;
-        let fy = self.scatter(y, -w, TransportMode::Importance);
-        let value = y.beta * fy * g * fz * z.beta;
+        let value = y.beta * ey.f * g * ez.f * z.beta;
         if value == 0.0 {
             return None;
         }
@@ -264,7 +284,18 @@ impl Ctx<'_> {
                 .geometry
                 .visible_along(z.p, z.prim, w, dist, y.p, y.prim)
         };
-        visible.then(|| (bin, value * self.weight(c, Some(&edge), mis)))
+        if !visible {
+            return None;
+        }
+        let edge = Edge {
+            to_z,
+            to_y,
+            y_pdf: ey.pdf,
+            y_pdf_rev: ey.pdf_rev,
+            z_pdf: ez.pdf,
+            z_pdf_rev: ez.pdf_rev,
+        };
+        Some((bin, value * self.weight(c, Some(&edge), mis)))
     }
 
     /// Strategy (s, t) with t ≥ 1: returns (bin, weighted contribution).

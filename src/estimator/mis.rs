@@ -22,7 +22,6 @@
 use super::vertex::{Densities, Role, Vertex};
 use super::{Estimator, Heuristic, Strategies};
 use crate::bsdf::TransportMode;
-use glam::DVec3;
 
 /// Per-thread buffers for the weight computation (no allocation per path).
 #[derive(Default)]
@@ -209,17 +208,30 @@ pub fn weight(d: &Densities, est: &Estimator, c: &Connection, scratch: &mut MisS
 }
 
 /// The edge of a connection with s ≥ 1 and t ≥ 1, between light-side
-/// vertex y and eye-side vertex z, as the contribution computed it.
+/// vertex y and eye-side vertex z, with the direction densities at both
+/// ends as the contribution evaluated them (one BSDF, light or sensor
+/// evaluation per end, [`crate::bsdf::PairEval`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Edge {
-    /// Unit direction from z toward y (y's `wo` if y is at infinity).
-    pub w: DVec3,
     /// Area factor at z of a density leaving y: |cos θ_z| / d² (|cos θ_z|
     /// if y is at infinity, see [`Densities::pdf_dir`]).
     pub to_z: f64,
     /// Area factor at y of a density leaving z: |cos θ_y| / d² (1 if y is
     /// at infinity, whose "position" is a direction).
     pub to_y: f64,
+    /// Solid-angle density of leaving y toward z in y's role (light
+    /// endpoint for s = 1, else scatterer reached along `y.wo`); for y at
+    /// infinity the disk density 1/(πR²).
+    pub y_pdf: f64,
+    /// Density of y scattering from the direction of z toward its own
+    /// predecessor (s ≥ 2; unused otherwise).
+    pub y_pdf_rev: f64,
+    /// Solid-angle density of leaving z toward y in z's role (sensor
+    /// endpoint for t = 1, else scatterer reached along `z.wo`).
+    pub z_pdf: f64,
+    /// Density of z scattering from the direction of y toward its own
+    /// predecessor (t ≥ 2; unused otherwise).
+    pub z_pdf_rev: f64,
 }
 
 #[inline]
@@ -265,52 +277,54 @@ pub fn prepare(path: &mut [Vertex], endpoint_hittable: bool, heuristic: Heuristi
 /// z_{t−1}) and S the stored sum of z_{t−2}; L likewise on the light side.
 /// Path and light tracing keep only the first term of one side.
 pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Edge>) -> f64 {
+    match est.heuristic {
+        Heuristic::Balance => weight_fast_in::<false>(d, est, c, e),
+        Heuristic::Power => weight_fast_in::<true>(d, est, c, e),
+    }
+}
+
+/// [`weight_fast`] for one heuristic (`POWER`: β = 2, else β = 1).
+#[inline(always)]
+fn weight_fast_in<const POWER: bool>(
+    d: &Densities,
+    est: &Estimator,
+    c: &Connection,
+    e: Option<&Edge>,
+) -> f64 {
     let (s, t) = (c.s, c.t);
-    let h = est.heuristic;
     let all = est.strategies == Strategies::Bdpt;
-    let imp = TransportMode::Importance;
-    let rad = TransportMode::Radiance;
     // Each side's sum as a fraction num/den, so that the weight costs one
     // division: side = (n₁/d₁)·(v + (n₂/d₂)·S) = n₁(v d₂ + n₂ S)/(d₁ d₂).
     let p = |x: f64| {
         let x = remap0(x);
-        match h {
-            Heuristic::Balance => x,
-            Heuristic::Power => x * x,
+        if POWER {
+            x * x
+        } else {
+            x
         }
     };
     let (mut en, mut ed) = (0.0, 1.0);
     // Eye side: strategy (s + 1, t − 1) and, for bdpt, those below it.
     if t >= 1 && est.strategies.allows(s + 1, t - 1) {
         let z = c.x(s);
-        let pl = match (s, e) {
-            (0, _) => d.light_origin(z),
-            (_, Some(e)) => {
-                let y = c.x(s - 1);
-                let role = if s == 1 {
-                    Role::LightEnd
-                } else {
-                    Role::Scatter
-                };
-                d.pdf_dir(y, role, y.wo, -e.w, imp) * e.to_z
-            }
-            _ => 0.0,
+        let pl = match e {
+            None => d.light_origin(z),
+            Some(e) => e.y_pdf * e.to_z,
         };
         let valid = if t == 1 {
-            f64::from(u8::from(d.group.intersectable_shape().is_some()))
+            d.group.intersectable_shape().is_some()
         } else {
-            f64::from(u8::from(!c.x(s + 1).delta))
+            !c.x(s + 1).delta
         };
-        (en, ed) = (p(pl) * valid, p(z.pdf_fwd));
+        (en, ed) = (if valid { p(pl) } else { 0.0 }, p(z.pdf_fwd));
         if all && t >= 2 {
             let zp = c.x(s + 1);
-            let pl_next = match (s, e) {
-                (0, _) => d.pdf_dir(z, Role::LightEnd, z.wo, z.wo, imp),
-                (_, Some(e)) => d.pdf_dir(z, Role::Scatter, e.w, z.wo, imp),
-                _ => 0.0,
+            let pl_next = match e {
+                None => d.pdf_dir(z, Role::LightEnd, z.wo, z.wo, TransportMode::Importance),
+                Some(e) => e.z_pdf_rev,
             } * z.g_rev;
             let d2 = p(zp.pdf_fwd);
-            en = p(pl) * (valid * d2 + p(pl_next) * zp.mis_sum);
+            en = p(pl) * (if valid { d2 } else { 0.0 } + p(pl_next) * zp.mis_sum);
             ed *= d2;
         }
     }
@@ -318,36 +332,26 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
     // Light side: strategy (s − 1, t + 1) and, for bdpt, those below it.
     if s >= 1 && est.strategies.allows(s - 1, t + 1) {
         let y = c.x(s - 1);
-        let pe = match (t, e) {
-            (0, _) => d.sensor_origin(y),
-            (_, Some(e)) => {
-                let z = c.x(s);
-                let role = if t == 1 {
-                    Role::SensorEnd
-                } else {
-                    Role::Scatter
-                };
-                d.pdf_dir(z, role, z.wo, e.w, rad) * e.to_y
-            }
-            _ => 0.0,
+        let pe = match e {
+            None => d.sensor_origin(y),
+            Some(e) => e.z_pdf * e.to_y,
         };
         let valid = if s == 1 {
-            f64::from(u8::from(d.light_hittable(y)))
+            d.light_hittable(y)
         } else {
             // y_{s−1} is the path's last vertex when t = 0.
             let y_delta = t == 0 && d.group.delta_direction();
-            f64::from(u8::from(!c.x(s - 2).delta && !y_delta))
+            !c.x(s - 2).delta && !y_delta
         };
-        (ln, ld) = (p(pe) * valid, p(y.pdf_fwd));
+        (ln, ld) = (if valid { p(pe) } else { 0.0 }, p(y.pdf_fwd));
         if all && s >= 2 {
             let yp = c.x(s - 2);
-            let pe_next = match (t, e) {
-                (0, _) => d.pdf_dir(y, Role::SensorEnd, y.wo, y.wo, rad),
-                (_, Some(e)) => d.pdf_dir(y, Role::Scatter, -e.w, y.wo, rad),
-                _ => 0.0,
+            let pe_next = match e {
+                None => d.pdf_dir(y, Role::SensorEnd, y.wo, y.wo, TransportMode::Radiance),
+                Some(e) => e.y_pdf_rev,
             } * y.g_rev;
             let d2 = p(yp.pdf_fwd);
-            ln = p(pe) * (valid * d2 + p(pe_next) * yp.mis_sum);
+            ln = p(pe) * (if valid { d2 } else { 0.0 } + p(pe_next) * yp.mis_sum);
             ld *= d2;
         }
     }

@@ -178,6 +178,25 @@ impl SensorGroup {
         }
     }
 
+    /// [`SensorGroup::importance_at`] and [`SensorGroup::pdf_dir`] (of the
+    /// hint bin) from one lookup, for a connection ending at the sensor:
+    /// `(bin, W_e, density [sr⁻¹])`.
+    #[inline]
+    pub fn importance_and_pdf(
+        &self,
+        p: DVec3,
+        n: Option<DVec3>,
+        hint: u32,
+        w: DVec3,
+    ) -> Option<(u32, f64, f64)> {
+        match &self.kind {
+            SensorKind::Patches(pt) => Some((hint, pt.importance(hint, n, w), pt.pdf_dir(n, w))),
+            SensorKind::Probe(pr) => Some((hint, pr.importance(hint, w), pr.pdf_dir(hint, w))),
+            SensorKind::Meter(m) => Some((hint, m.importance(w), m.pdf_dir(w))),
+            SensorKind::Camera(c) => c.importance_and_pdf(p, w),
+        }
+    }
+
     /// Sample the direction of an eye subpath leaving `point` in `bin`.
     pub fn sample_dir(&self, bin: u32, point: &EndpointPoint, u: [f64; 2]) -> Option<DirSample> {
         match &self.kind {

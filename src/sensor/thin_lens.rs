@@ -310,6 +310,15 @@ impl ThinLens {
         Some((bin, self.we(xy, l, cos)))
     }
 
+    /// [`ThinLens::importance_at`] with the mixture density
+    /// [`ThinLens::pdf_dir`] of the same direction: one film lookup.
+    #[inline]
+    pub fn importance_and_pdf(&self, p: DVec3, w: DVec3) -> Option<(u32, f64, f64)> {
+        let (xy, l, cos) = self.film_coords(p, w)?;
+        let bin = self.pixel_of(xy)?;
+        Some((bin, self.we(xy, l, cos), self.mixture_pdf(cos)))
+    }
+
     /// Direction from lens point `at` through a uniform film point of pixel
     /// `bin`, with the mixture density 1/(N a_x cos³θ) [sr⁻¹].
     pub fn sample_dir(&self, bin: u32, at: &EndpointPoint, u: [f64; 2]) -> Option<DirSample> {
