@@ -115,12 +115,6 @@ pub fn unit_iterations(bins: u32, spp: Option<u64>) -> u64 {
     }
 }
 
-struct UnitResult {
-    /// Per-bin sums of the unit's iteration totals.
-    sums: Vec<f64>,
-    counters: Counters,
-}
-
 /// One work unit: iterations [first, first + count) of a group, the
 /// `index`-th unit of that group, of `per_unit` iterations when full.
 #[derive(Clone, Copy, Debug)]
@@ -132,8 +126,23 @@ struct Unit {
     per_unit: u64,
 }
 
-/// Trace one unit.
-fn run_unit(scene: &Scene, settings: &Settings, unit: Unit, scratch: &mut Scratch) -> UnitResult {
+impl Unit {
+    /// The replicate the unit's iterations belong to.
+    fn replicate(&self) -> usize {
+        (self.index % REPLICATES as u64) as usize
+    }
+}
+
+/// Trace one unit, leaving the per-bin sums of its iteration totals
+/// (divided by the bin count) in `sums`, which it resizes and overwrites.
+fn run_unit(
+    scene: &Scene,
+    settings: &Settings,
+    unit: Unit,
+    scratch: &mut Scratch,
+    sums: &mut Vec<f64>,
+    counters: &mut Counters,
+) {
     let Unit {
         group,
         index,
@@ -144,10 +153,10 @@ fn run_unit(scene: &Scene, settings: &Settings, unit: Unit, scratch: &mut Scratc
     let g = &scene.sensors[group as usize];
     let bins = g.bins() as usize;
     let inv_bins = 1.0 / bins as f64;
-    let mut counters = Counters::default();
-    let mut sums = vec![0.0; bins];
+    sums.clear();
+    sums.resize(bins, 0.0);
     // The unit's replicate and its place in that replicate's sequence.
-    let replicate = index % REPLICATES as u64;
+    let replicate = unit.replicate() as u64;
     let base = (index / REPLICATES as u64) * per_unit;
     for it in first..first + count {
         let k = base + (it - first);
@@ -170,7 +179,7 @@ fn run_unit(scene: &Scene, settings: &Settings, unit: Unit, scratch: &mut Scratc
                 b,
                 &mut sampler,
                 scratch,
-                &mut counters,
+                counters,
                 &mut |bin, v| {
                     sums[bin as usize] += v;
                 },
@@ -182,7 +191,58 @@ fn run_unit(scene: &Scene, settings: &Settings, unit: Unit, scratch: &mut Scratc
     for a in sums.iter_mut() {
         *a *= inv_bins;
     }
-    UnitResult { sums, counters }
+}
+
+/// Run the units of one round. The units of one (group, replicate) run in
+/// unit order in one task that adds each unit's sums into that
+/// replicate's row of the tally, so the result does not depend on the
+/// thread count, and memory stays at the tally plus one row per thread
+/// (collecting every unit's sums first would hold a round's worth of
+/// images: gigabytes for a megapixel camera).
+fn run_round(
+    scene: &Scene,
+    settings: &Settings,
+    plan: &[Unit],
+    groups: &mut [GroupResult],
+) -> Counters {
+    let mut chains: Vec<Vec<Unit>> = vec![Vec::new(); groups.len() * REPLICATES];
+    for u in plan {
+        chains[u.group as usize * REPLICATES + u.replicate()].push(*u);
+    }
+    let mut tasks: Vec<(&mut [f64], Vec<Unit>)> = Vec::new();
+    let mut chains = chains.into_iter();
+    for g in groups.iter_mut() {
+        for row in g.tally.rows_mut() {
+            let units = chains.next().unwrap_or_default();
+            if !units.is_empty() {
+                tasks.push((row, units));
+            }
+        }
+    }
+    let counters: Vec<Counters> = tasks
+        .into_par_iter()
+        .map_init(
+            || (Scratch::default(), Vec::new()),
+            |(scratch, sums), (row, units)| {
+                let mut counters = Counters::default();
+                for u in units {
+                    run_unit(scene, settings, u, scratch, sums, &mut counters);
+                    for (a, b) in row.iter_mut().zip(sums.iter()) {
+                        *a += *b;
+                    }
+                }
+                counters
+            },
+        )
+        .collect();
+    for u in plan {
+        groups[u.group as usize].tally.count(u.replicate(), u.count);
+    }
+    let mut total = Counters::default();
+    for c in &counters {
+        total.add(c);
+    }
+    total
 }
 
 /// Whether every measurement of a group meets the error target.
@@ -259,18 +319,8 @@ pub fn run(
             break;
         }
         let t0 = Instant::now();
-        let results: Vec<UnitResult> = plan
-            .par_iter()
-            .map_init(Scratch::default, |scratch, &unit| {
-                run_unit(scene, settings, unit, scratch)
-            })
-            .collect();
-        for (u, r) in plan.iter().zip(results) {
-            let replicate = (u.index % REPLICATES as u64) as usize;
-            groups[u.group as usize]
-                .tally
-                .add(replicate, u.count, &r.sums);
-            counters.add(&r.counters);
+        counters.add(&run_round(scene, settings, &plan, &mut groups));
+        for u in &plan {
             paths += u.count * scene.sensors[u.group as usize].bins() as u64;
         }
         let elapsed = start.elapsed().as_secs_f64();

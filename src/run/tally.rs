@@ -39,14 +39,26 @@ impl Tally {
 
     /// Add a unit's sums (`n` iterations of replicate `r`).
     pub fn add(&mut self, r: usize, n: u64, sums: &[f64]) {
-        self.n += n;
-        self.counts[r] += n;
+        self.count(r, n);
         for (a, b) in self.sums[r * self.bins..(r + 1) * self.bins]
             .iter_mut()
             .zip(sums)
         {
             *a += *b;
         }
+    }
+
+    /// Count `n` more iterations of replicate `r`, whose sums were added
+    /// to its row ([`Tally::rows_mut`]) directly.
+    pub fn count(&mut self, r: usize, n: u64) {
+        self.n += n;
+        self.counts[r] += n;
+    }
+
+    /// The per-bin sums of each replicate, one mutable row per replicate
+    /// (so that the replicates can be filled in parallel).
+    pub fn rows_mut(&mut self) -> std::slice::ChunksMut<'_, f64> {
+        self.sums.chunks_mut(self.bins.max(1))
     }
 
     /// Number of bins.
