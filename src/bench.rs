@@ -27,6 +27,9 @@ pub fn cornell_camera(width: u32, height: u32) -> Result<Scene, InputError> {
     crate::cli::load_texts(CORNELL_SCENE, "cornell_box", &sensors, "camera")
 }
 
+/// Identical throughput runs per estimator (odd, for a median).
+const THROUGHPUT_REPEATS: usize = 5;
+
 /// Pixel values and standard errors of group 0 of a run.
 fn pixels(r: &RunResult) -> (Vec<f64>, Vec<f64>) {
     let t = &r.groups[0].tally;
@@ -105,15 +108,25 @@ pub fn camera(
             spp: Some(64),
             ..Stop::default()
         };
-        let r = run::run(&small, &settings(s, 1, stop, Some(5)), &mut |_, _| {});
+        // Identical runs differ by up to ±20 % on a shared virtual machine
+        // (docs/performance.md): report the median and the range of a few.
+        let mut runs: Vec<RunResult> = (0..THROUGHPUT_REPEATS)
+            .map(|_| run::run(&small, &settings(s, 1, stop, Some(5)), &mut |_, _| {}))
+            .collect();
+        runs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let rate = |r: &RunResult| r.paths as f64 / r.time_s;
+        let (fast, median, slow) = (&runs[0], &runs[runs.len() / 2], &runs[runs.len() - 1]);
         out(format!(
-            "{0}x{0} max depth 5  {1:<5} {2:>9} samples in {3:6.2} s: {4:.3e} samples/s, {5:.3e} rays/s",
+            "{0}x{0} max depth 5  {1:<5} {2:>9} samples in {3:6.2} s (median of {4}): {5:.3e} samples/s (range {6:.3e}–{7:.3e}), {8:.3e} rays/s",
             throughput_res,
             s.name(),
-            r.paths,
-            r.time_s,
-            r.paths as f64 / r.time_s,
-            r.counters.rays as f64 / r.time_s
+            median.paths,
+            median.time_s,
+            THROUGHPUT_REPEATS,
+            rate(median),
+            rate(slow),
+            rate(fast),
+            median.counters.rays as f64 / median.time_s
         ));
     }
     let scene = cornell_camera(res, res)?;

@@ -181,9 +181,17 @@ pub fn trace_pair(
         }
     }
 
-    // Light subpath (only when a strategy with s ≥ 2 may be used).
+    // Light subpath (only when a strategy with s ≥ 2 may be used). Its
+    // last vertex at the depth limit serves only t = 0, a light path
+    // landing on the sensor: without an intersectable sensor that ray is
+    // not traced.
     if est.may_use(2, 0) {
-        connect::start_light_subpath(scene, sampler, max_vertices, light, counters);
+        let light_max = if g.intersectable_shape().is_some() {
+            max_vertices
+        } else {
+            max_vertices.saturating_sub(1)
+        };
+        connect::start_light_subpath(scene, sampler, light_max, light, counters);
     }
 
     // The per-vertex partial sums of the recursive MIS weight.
