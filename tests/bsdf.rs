@@ -387,3 +387,30 @@ fn eval_pair_equals_eval_and_pdf_both_ways() {
     }
     assert!(checked >= 6, "only {checked} pairs with nonzero values");
 }
+
+/// A sample's reverse density is `pdf` with the directions swapped, for
+/// every material with a non-delta lobe (the walk's MIS reads it).
+#[test]
+fn sampled_reverse_density_is_the_swapped_pdf() {
+    let materials = [
+        Bsdf::Diffuse(radsense::bsdf::diffuse::Diffuse { reflectance: 0.7 }),
+        ggx(0.3, 0.9),
+        ggx(0.8, 0.2),
+    ];
+    let n = dir(0.3, 1.1);
+    let mut rng = Rng::from_key(&[41]);
+    for b in &materials {
+        let mut sampled = 0;
+        for k in 0..200 {
+            let wo = dir(0.1 + 1.4 * (k as f64 / 200.0), 0.37 * k as f64);
+            let Some(s) = b.sample(n, wo, [rng.uniform(), rng.uniform()], RAD) else {
+                continue;
+            };
+            assert!(!s.delta);
+            assert_eq!(s.pdf_rev, b.pdf(n, s.wi, wo, IMP), "{b:?}");
+            assert_eq!(s.pdf, b.pdf(n, wo, s.wi, RAD), "{b:?}");
+            sampled += 1;
+        }
+        assert!(sampled > 100, "{b:?}: only {sampled} samples");
+    }
+}

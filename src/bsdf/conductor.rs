@@ -115,6 +115,7 @@ impl Conductor {
                 wi: reflect(wo, n),
                 f: f / cos_o.abs(),
                 pdf: 1.0,
+                pdf_rev: 0.0,
                 delta: true,
             });
         }
@@ -131,10 +132,11 @@ impl Conductor {
         let wi = fr.to_world(i);
         let pdf = self.pdf(n, wo, wi);
         let f = self.eval(n, wo, wi);
-        (pdf > 0.0 && f > 0.0).then_some(BsdfSample {
+        (pdf > 0.0 && f > 0.0).then(|| BsdfSample {
             wi,
             f,
             pdf,
+            pdf_rev: self.pdf(n, wi, wo),
             delta: false,
         })
     }

@@ -131,6 +131,7 @@ impl Dielectric {
                     wi,
                     f: t * Self::refraction_factor(eta_o, eta_t, mode) / cos_i,
                     pdf: t,
+                    pdf_rev: 0.0,
                     delta: true,
                 })
             }
@@ -138,6 +139,7 @@ impl Dielectric {
                 wi: reflect(wo, n),
                 f: r / cos_o.abs(),
                 pdf: r,
+                pdf_rev: 0.0,
                 delta: true,
             }),
         }

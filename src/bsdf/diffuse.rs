@@ -25,26 +25,25 @@ impl Diffuse {
         }
     }
 
-    /// Cosine-weighted sampling: the weight f·cos/pdf is exactly ρ.
+    /// Cosine-weighted sampling on `wo`'s side: the weight f·cos/pdf is
+    /// exactly ρ. f, the density and the reverse density come from the two
+    /// cosines at once (the values of [`Diffuse::eval_pair`]).
     #[inline]
     pub fn sample(&self, n: DVec3, wo: DVec3, u: [f64; 2]) -> Option<BsdfSample> {
         if self.reflectance == 0.0 || wo.dot(n) == 0.0 {
             return None;
         }
         let wi = cosine_on_side(n, wo, u);
-        let pdf = self.pdf(n, wo, wi);
-        if pdf <= 0.0 {
-            return None;
-        }
-        Some(BsdfSample {
+        let e = self.eval_pair(n, wo, wi);
+        (e.pdf > 0.0).then_some(BsdfSample {
             wi,
-            f: self.eval(n, wo, wi),
-            pdf,
+            f: e.f,
+            pdf: e.pdf,
+            pdf_rev: e.pdf_rev,
             delta: false,
         })
     }
 
-    /// Density of [`Diffuse::sample`]: |cos θi|/π on wo's side.
     /// [`Diffuse::eval`] and [`Diffuse::pdf`] both ways from two dot
     /// products (the same expressions, so the same values).
     #[inline]

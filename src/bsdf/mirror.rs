@@ -36,6 +36,7 @@ impl Mirror {
             wi: reflect(wo, n),
             f: self.reflectance / cos.abs(),
             pdf: 1.0,
+            pdf_rev: 0.0,
             delta: true,
         })
     }

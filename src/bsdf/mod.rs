@@ -42,6 +42,10 @@ pub struct BsdfSample {
     /// Solid-angle density of `wi` [sr⁻¹] (for a delta lobe: the discrete
     /// probability of choosing it).
     pub pdf: f64,
+    /// Solid-angle density of sampling `wo` given `wi` [sr⁻¹], the
+    /// reverse density the walk's MIS needs ([`Bsdf::pdf`] with the
+    /// directions swapped; 0 for a delta lobe).
+    pub pdf_rev: f64,
     /// Whether the sample comes from a delta (specular) lobe.
     pub delta: bool,
 }

@@ -133,7 +133,7 @@ pub fn walk(
             return;
         }
         // Reverse density at the previous vertex (pbrt 3rd ed. §16.3.1).
-        let mut pdf_rev = bsdf.pdf(hit.n, bs.wi, v.wo, mode);
+        let mut pdf_rev = bs.pdf_rev;
         let mut pdf_next = bs.pdf;
         if bs.delta {
             path[prev_index + 1].delta = true;
