@@ -4,12 +4,13 @@ use super::frame::Frame;
 use super::intersect::Prepared;
 use super::ray::Ray;
 use super::shape::Shape;
-use glam::DVec3;
+use glam::{uvec2, DVec3, UVec2, Vec3A};
 use obvhs::{
     aabb::Aabb,
     cwbvh::{builder::build_cwbvh, CwBvh},
-    ray::RayHit,
-    BvhBuildParams,
+    faststack::StackStack,
+    ray::Ray as TraversalRay,
+    traverse, BvhBuildParams,
 };
 use std::fmt;
 use std::time::Duration;
@@ -56,14 +57,28 @@ struct Slot {
     owner: u32,
 }
 
+/// Per primitive (indexed like [`Geometry::prims`]): what a query needs to
+/// know about an end point lying on it, in one place.
+#[derive(Clone, Copy, Debug)]
+struct PrimInfo {
+    owner: u32,
+    /// A point of its plane and its unit normal if it is planar (the
+    /// end-point rules and area sampling use them).
+    plane: Option<(DVec3, DVec3)>,
+}
+
 /// Heights above an end primitive's plane, relative to the scene diagonal,
 /// that count as lying in the plane (shared mesh vertices, up to rounding).
 const PLANE_REL_TOL: f64 = 1e-12;
 
-/// An end point of a query that lies on a primitive.
+/// "No primitive / no owner" in [`Query`]. Owners are checked to be below
+/// it, so a free end point never matches a slot.
+const NONE: u32 = u32::MAX;
+
+/// An end point of a query that lies on a primitive, as the rare paths of
+/// [`Geometry::candidate`] need it.
 #[derive(Clone, Copy)]
 struct End {
-    prim: u32,
     owner: u32,
     /// For a planar end primitive not containing the segment: a point of
     /// its plane and the unit normal pointing to the segment's side.
@@ -71,15 +86,94 @@ struct End {
 }
 
 /// A segment query `o + t·d`, `t ∈ (0, len)` (metres; `len` may be
-/// infinite), with the primitives its end points lie on. `b` is the far
-/// end point (only used when `to` is set).
+/// infinite), with the primitives its end points lie on (`from` at `o`,
+/// `to` at the far end point `b`; [`NONE`] for a free point) and their
+/// owners. Only ids are stored: the common case, a slot of neither owner,
+/// needs nothing else, and the end planes are derived when needed.
 struct Query {
     o: DVec3,
     d: DVec3,
     len: f64,
-    from: Option<End>,
-    to: Option<End>,
     b: DVec3,
+    from: u32,
+    from_owner: u32,
+    to: u32,
+    to_owner: u32,
+}
+
+/// Stack capacity of the traversal of a BVH with at most that many node
+/// levels. The stack holds at most one child group per level above the
+/// current node, so `levels − 1` entries, and obvhs's `StackStack` holds
+/// `N − 1` safely. Small enough that zeroing it per ray is a few stores
+/// instead of a `memset` call.
+const SHALLOW_STACK: usize = 8;
+
+/// Stack capacity for deeper BVHs (at most that many levels).
+const DEEP_STACK: usize = 64;
+
+/// The state obvhs's `traverse!` macro works on (the fields it names), with
+/// a stack sized for the BVH instead of obvhs's fixed 32 entries, which
+/// cost a 256-byte `memset` per ray.
+struct TraversalState<const N: usize> {
+    stack: StackStack<UVec2, N>,
+    current_group: UVec2,
+    primitive_group: UVec2,
+    oct_inv4: u32,
+    primitive_id: u32,
+    hitmask: u32,
+}
+
+/// The ray octant code obvhs's traversal orders children by (a copy of its
+/// private `ray_get_octant_inv4`, so the visiting order is obvhs's own).
+#[inline(always)]
+fn octant_inv4(dir: Vec3A) -> u32 {
+    (if dir.x < 0.0 { 0 } else { 0x0404_0404 })
+        | (if dir.y < 0.0 { 0 } else { 0x0202_0202 })
+        | (if dir.z < 0.0 { 0 } else { 0x0101_0101 })
+}
+
+/// Traverses `bvh` along `ray` with an `N`-entry stack, calling `visit` with
+/// the ray and the leaf-order index of each primitive whose box it enters
+/// (within `ray.tmax`, which `visit` may lower). Stops when `visit` returns
+/// true.
+#[inline(always)]
+fn traverse_with<const N: usize>(
+    bvh: &CwBvh,
+    ray: &mut TraversalRay,
+    mut visit: impl FnMut(&mut TraversalRay, usize) -> bool,
+) {
+    let mut state = TraversalState::<N> {
+        stack: StackStack::default(),
+        current_group: uvec2(0, 0x8000_0000),
+        primitive_group: UVec2::ZERO,
+        oct_inv4: octant_inv4(ray.direction),
+        primitive_id: 0,
+        hitmask: 0,
+    };
+    let mut node;
+    // A plain `break` in the primitive block would only end the current
+    // leaf group; the label ends the traversal.
+    'done: {
+        traverse!(bvh, node, state, node.intersect_ray(ray, state.oct_inv4), {
+            if visit(ray, state.primitive_id as usize) {
+                break 'done;
+            }
+        });
+    }
+}
+
+/// Number of node levels below and including `bvh`'s root.
+fn levels(bvh: &CwBvh) -> usize {
+    let mut deepest = 0;
+    let mut todo = vec![(0usize, 1usize)];
+    while let Some((i, level)) = todo.pop() {
+        deepest = deepest.max(level);
+        let node = &bvh.nodes[i];
+        let internal = node.imask.count_ones() as usize;
+        let base = node.child_base_idx as usize;
+        todo.extend((base..base + internal).map(|c| (c, level + 1)));
+    }
+    deepest
 }
 
 /// Primitives and their BVH. Immutable after construction; `Send + Sync`,
@@ -90,13 +184,13 @@ pub struct Geometry {
     /// `slots[i]` is the primitive `bvh.primitive_indices[i]`.
     slots: Vec<Slot>,
     bvh: Option<CwBvh>,
+    /// Whether the BVH has at most [`SHALLOW_STACK`] levels.
+    shallow: bool,
     frame: Frame,
     bounds: (DVec3, DVec3),
     sibling_eps: f64,
     plane_tol: f64,
-    /// Per primitive: a point of its plane and its unit normal if it is
-    /// planar (the end-point rules and area sampling use them).
-    planes: Vec<Option<(DVec3, DVec3)>>,
+    info: Vec<PrimInfo>,
 }
 
 impl fmt::Debug for Geometry {
@@ -152,22 +246,38 @@ impl Geometry {
             (Some(bvh), slots)
         };
 
-        let planes = prims
+        let shallow = match &bvh {
+            Some(bvh) => {
+                let levels = levels(bvh);
+                assert!(
+                    levels <= DEEP_STACK,
+                    "BVH of {levels} levels exceeds the traversal stack ({DEEP_STACK})"
+                );
+                levels <= SHALLOW_STACK
+            }
+            None => true,
+        };
+        let info = prims
             .iter()
             .map(|p| {
+                assert!(p.owner != NONE, "primitive owner {NONE} is reserved");
                 let point = match p.shape {
                     Shape::Rectangle { center, .. } | Shape::Disk { center, .. } => Some(center),
                     Shape::Triangle { p } => Some(p[0]),
                     Shape::Sphere { .. } => None,
                 };
-                point.map(|point| (point, p.shape.normal_at(point)))
+                PrimInfo {
+                    owner: p.owner,
+                    plane: point.map(|point| (point, p.shape.normal_at(point))),
+                }
             })
             .collect();
         Geometry {
-            planes,
+            info,
             prims,
             slots,
             bvh,
+            shallow,
             frame,
             bounds,
             sibling_eps,
@@ -192,7 +302,7 @@ impl Geometry {
     #[inline]
     pub fn sample_prim(&self, i: u32, u: [f64; 2]) -> (DVec3, DVec3) {
         let shape = &self.prims[i as usize].shape;
-        match self.planes[i as usize] {
+        match self.info[i as usize].plane {
             Some((_, n)) => (shape.sample_position(u), n),
             None => shape.sample_area(u),
         }
@@ -204,18 +314,59 @@ impl Geometry {
         self.bounds
     }
 
-    /// The end point on `prim`, for a segment leaving it along `away`.
-    fn end(&self, prim: Option<u32>, away: DVec3) -> Option<End> {
-        let p = prim?;
-        let plane = self.planes[p as usize].and_then(|(point, n)| {
+    /// The end point on primitive `p` ([`NONE`]: a free point), for a
+    /// segment leaving it along `away`.
+    fn end(&self, p: u32, away: DVec3) -> Option<End> {
+        let info = self.info.get(p as usize)?;
+        let plane = info.plane.and_then(|(point, n)| {
             let side = away.dot(n);
             (side != 0.0).then(|| (point, n * side.signum()))
         });
         Some(End {
-            prim: p,
-            owner: self.prim(p).owner,
+            owner: info.owner,
             plane,
         })
+    }
+
+    /// The query `o + t·d`, `t ∈ (0, len)`, from a point on `from` to the
+    /// point `b` on `to`.
+    #[inline(always)]
+    fn query(
+        &self,
+        o: DVec3,
+        from: Option<u32>,
+        d: DVec3,
+        len: f64,
+        b: DVec3,
+        to: Option<u32>,
+    ) -> Query {
+        let owner = |p: Option<u32>| p.map_or(NONE, |p| self.info[p as usize].owner);
+        Query {
+            o,
+            d,
+            len,
+            b,
+            from: from.unwrap_or(NONE),
+            from_owner: owner(from),
+            to: to.unwrap_or(NONE),
+            to_owner: owner(to),
+        }
+    }
+
+    /// Traverses the BVH along `ray` with the stack its depth needs (see
+    /// [`traverse_with`]).
+    #[inline(always)]
+    fn traverse(
+        &self,
+        bvh: &CwBvh,
+        ray: &mut TraversalRay,
+        mut visit: impl FnMut(&mut TraversalRay, usize) -> bool,
+    ) {
+        if self.shallow {
+            traverse_with::<SHALLOW_STACK>(bvh, ray, &mut visit);
+        } else {
+            traverse_with::<DEEP_STACK>(bvh, ray, &mut visit);
+        }
     }
 
     /// The closest hit along `ray` with `t ∈ (0, ∞)`. `from` is the
@@ -227,33 +378,24 @@ impl Geometry {
     /// of the largest coordinate).
     pub fn intersect(&self, ray: &Ray, from: Option<u32>) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let (tray, shift) = self
+        let (mut tray, shift) = self
             .frame
             .traversal_ray(ray.origin, ray.dir, f64::INFINITY)?;
-        let q = Query {
-            o: ray.origin,
-            d: ray.dir,
-            len: f64::INFINITY,
-            from: self.end(from, ray.dir),
-            to: None,
-            b: ray.origin,
-        };
+        let q = self.query(ray.origin, from, ray.dir, f64::INFINITY, ray.origin, None);
         // The exact f64 best hit is tracked here; obvhs only sees a rounded-up
         // f32 distance for pruning.
-        let mut best: Option<(f64, usize)> = None;
-        let mut rayhit = RayHit::none();
-        bvh.ray_traverse(tray, &mut rayhit, |_, id| {
-            let t_max = best.map_or(f64::INFINITY, |(t, _)| t);
-            match self.candidate(&self.slots[id], &q, t_max) {
-                Some(t) => {
-                    best = Some((t, id));
-                    self.frame.local_t(t, shift)
-                }
-                None => f32::INFINITY,
+        let mut best_t = f64::INFINITY;
+        let mut best = usize::MAX;
+        self.traverse(bvh, &mut tray, |tray, id| {
+            if let Some(t) = self.candidate(&self.slots[id], &q, best_t) {
+                best_t = t;
+                best = id;
+                tray.tmax = tray.tmax.min(self.frame.local_t(t, shift));
             }
+            false
         });
-        let (t, id) = best?;
-        let slot = &self.slots[id];
+        let slot = self.slots.get(best)?;
+        let t = best_t;
         let (p, n) = slot.surf.surface_point(ray.origin, ray.dir, t);
         Some(Hit {
             t,
@@ -287,55 +429,55 @@ impl Geometry {
         b: DVec3,
         b_prim: Option<u32>,
     ) -> bool {
-        let q = Query {
-            o: a,
-            d: dir,
-            len,
-            from: self.end(a_prim, dir),
-            to: self.end(b_prim, -dir),
-            b,
-        };
-        !self.any_hit(&q)
+        !self.any_hit(&self.query(a, a_prim, dir, len, b, b_prim))
     }
 
     /// True if the ray from `origin` (on primitive `from`, or free) along
     /// the unit vector `dir` escapes to infinity unblocked.
     pub fn escapes(&self, origin: DVec3, from: Option<u32>, dir: DVec3) -> bool {
-        let q = Query {
-            o: origin,
-            d: dir,
-            len: f64::INFINITY,
-            from: self.end(from, dir),
-            to: None,
-            b: origin,
-        };
-        !self.any_hit(&q)
+        !self.any_hit(&self.query(origin, from, dir, f64::INFINITY, origin, None))
     }
 
     fn any_hit(&self, q: &Query) -> bool {
         let Some(bvh) = self.bvh.as_ref() else {
             return false;
         };
-        let Some((tray, _)) = self.frame.traversal_ray(q.o, q.d, q.len) else {
+        let Some((mut tray, _)) = self.frame.traversal_ray(q.o, q.d, q.len) else {
             return false;
         };
-        // Any distance below the ray's tmax stops the traversal.
-        !bvh.ray_traverse_miss(tray, |_, id| {
-            match self.candidate(&self.slots[id], q, q.len) {
-                Some(_) => 0.0,
-                None => f32::INFINITY,
-            }
-        })
+        let mut hit = false;
+        self.traverse(bvh, &mut tray, |_, id| {
+            hit = self.candidate(&self.slots[id], q, q.len).is_some();
+            hit
+        });
+        hit
     }
 
     /// The distance at which `slot` blocks query `q` below `t_max`, applying
     /// the self-intersection rules for the end points.
+    #[inline(always)]
     fn candidate(&self, slot: &Slot, q: &Query, t_max: f64) -> Option<f64> {
-        let is_from = q.from.is_some_and(|e| e.prim == slot.prim);
-        let is_to = q.to.is_some_and(|e| e.prim == slot.prim);
-        if (is_from || is_to) && slot.surf.is_planar() {
+        // The common case: neither end point lies on a primitive of this
+        // slot's owner, so no end-point rule applies.
+        if slot.owner != q.from_owner && slot.owner != q.to_owner {
+            return slot.surf.hit(q.o, q.d, 0.0, t_max);
+        }
+        // The next most common: the slot is a planar end primitive.
+        if (slot.prim == q.from || slot.prim == q.to) && slot.surf.is_planar() {
             return None;
         }
+        self.candidate_near_end(slot, q, t_max)
+    }
+
+    /// [`Geometry::candidate`] for a slot of an end point's owner that is
+    /// not a planar end primitive: a sphere end primitive or a mesh
+    /// neighbour. Rare, so kept out of line.
+    #[inline(never)]
+    fn candidate_near_end(&self, slot: &Slot, q: &Query, t_max: f64) -> Option<f64> {
+        let from = self.end(q.from, q.d);
+        let to = self.end(q.to, -q.d);
+        let is_from = q.from == slot.prim;
+        let is_to = q.to == slot.prim;
         // A segment leaving the plane of a mesh triangle into one side cannot
         // hit a neighbour lying wholly on the other side (a convex edge): skip
         // it by geometry, not by distance, so grazing rays stay robust.
@@ -344,17 +486,17 @@ impl Geometry {
                 && e.plane
                     .is_some_and(|(p, n)| slot.surf.max_height(p, n) <= self.plane_tol)
         };
-        if q.from.as_ref().is_some_and(behind) || q.to.as_ref().is_some_and(behind) {
+        if from.as_ref().is_some_and(behind) || to.as_ref().is_some_and(behind) {
             return None;
         }
         let eps = self.sibling_eps;
-        let t_lo = if q.from.is_some_and(|e| e.owner == slot.owner) {
+        let t_lo = if from.is_some_and(|e| e.owner == slot.owner) {
             eps
         } else {
             0.0
         };
         let mut t_hi = t_max;
-        if q.to.is_some_and(|e| e.owner == slot.owner) {
+        if to.is_some_and(|e| e.owner == slot.owner) {
             t_hi = t_hi.min(q.len - eps);
         }
         match (is_from, is_to) {
