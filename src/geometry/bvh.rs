@@ -4,14 +4,9 @@ use super::frame::Frame;
 use super::intersect::Prepared;
 use super::ray::Ray;
 use super::shape::Shape;
-use glam::{uvec2, DVec3, UVec2, Vec3A};
-use obvhs::{
-    aabb::Aabb,
-    cwbvh::{builder::build_cwbvh, CwBvh},
-    faststack::StackStack,
-    ray::Ray as TraversalRay,
-    traverse, BvhBuildParams,
-};
+use super::traverse::Bvh;
+use glam::DVec3;
+use obvhs::{aabb::Aabb, cwbvh::builder::build_cwbvh, BvhBuildParams};
 use std::fmt;
 use std::time::Duration;
 
@@ -101,91 +96,14 @@ struct Query {
     to_owner: u32,
 }
 
-/// Stack capacity of the traversal of a BVH with at most that many node
-/// levels. The stack holds at most one child group per level above the
-/// current node, so `levels − 1` entries, and obvhs's `StackStack` holds
-/// `N − 1` safely. Small enough that zeroing it per ray is a few stores
-/// instead of a `memset` call.
-const SHALLOW_STACK: usize = 8;
-
-/// Stack capacity for deeper BVHs (at most that many levels).
-const DEEP_STACK: usize = 64;
-
-/// The state obvhs's `traverse!` macro works on (the fields it names), with
-/// a stack sized for the BVH instead of obvhs's fixed 32 entries, which
-/// cost a 256-byte `memset` per ray.
-struct TraversalState<const N: usize> {
-    stack: StackStack<UVec2, N>,
-    current_group: UVec2,
-    primitive_group: UVec2,
-    oct_inv4: u32,
-    primitive_id: u32,
-    hitmask: u32,
-}
-
-/// The ray octant code obvhs's traversal orders children by (a copy of its
-/// private `ray_get_octant_inv4`, so the visiting order is obvhs's own).
-#[inline(always)]
-fn octant_inv4(dir: Vec3A) -> u32 {
-    (if dir.x < 0.0 { 0 } else { 0x0404_0404 })
-        | (if dir.y < 0.0 { 0 } else { 0x0202_0202 })
-        | (if dir.z < 0.0 { 0 } else { 0x0101_0101 })
-}
-
-/// Traverses `bvh` along `ray` with an `N`-entry stack, calling `visit` with
-/// the ray and the leaf-order index of each primitive whose box it enters
-/// (within `ray.tmax`, which `visit` may lower). Stops when `visit` returns
-/// true.
-#[inline(always)]
-fn traverse_with<const N: usize>(
-    bvh: &CwBvh,
-    ray: &mut TraversalRay,
-    mut visit: impl FnMut(&mut TraversalRay, usize) -> bool,
-) {
-    let mut state = TraversalState::<N> {
-        stack: StackStack::default(),
-        current_group: uvec2(0, 0x8000_0000),
-        primitive_group: UVec2::ZERO,
-        oct_inv4: octant_inv4(ray.direction),
-        primitive_id: 0,
-        hitmask: 0,
-    };
-    let mut node;
-    // A plain `break` in the primitive block would only end the current
-    // leaf group; the label ends the traversal.
-    'done: {
-        traverse!(bvh, node, state, node.intersect_ray(ray, state.oct_inv4), {
-            if visit(ray, state.primitive_id as usize) {
-                break 'done;
-            }
-        });
-    }
-}
-
-/// Number of node levels below and including `bvh`'s root.
-fn levels(bvh: &CwBvh) -> usize {
-    let mut deepest = 0;
-    let mut todo = vec![(0usize, 1usize)];
-    while let Some((i, level)) = todo.pop() {
-        deepest = deepest.max(level);
-        let node = &bvh.nodes[i];
-        let internal = node.imask.count_ones() as usize;
-        let base = node.child_base_idx as usize;
-        todo.extend((base..base + internal).map(|c| (c, level + 1)));
-    }
-    deepest
-}
-
 /// Primitives and their BVH. Immutable after construction; `Send + Sync`,
 /// so queries can run from many threads at once.
 #[derive(Clone)]
 pub struct Geometry {
     prims: Vec<Prim>,
-    /// `slots[i]` is the primitive `bvh.primitive_indices[i]`.
+    /// `slots[i]` is the primitive obvhs's `primitive_indices[i]` (leaf order).
     slots: Vec<Slot>,
-    bvh: Option<CwBvh>,
-    /// Whether the BVH has at most [`SHALLOW_STACK`] levels.
-    shallow: bool,
+    bvh: Option<Bvh>,
     frame: Frame,
     bounds: (DVec3, DVec3),
     sibling_eps: f64,
@@ -243,20 +161,9 @@ impl Geometry {
                     }
                 })
                 .collect();
-            (Some(bvh), slots)
+            (Some(Bvh::new(&bvh)), slots)
         };
 
-        let shallow = match &bvh {
-            Some(bvh) => {
-                let levels = levels(bvh);
-                assert!(
-                    levels <= DEEP_STACK,
-                    "BVH of {levels} levels exceeds the traversal stack ({DEEP_STACK})"
-                );
-                levels <= SHALLOW_STACK
-            }
-            None => true,
-        };
         let info = prims
             .iter()
             .map(|p| {
@@ -277,7 +184,6 @@ impl Geometry {
             prims,
             slots,
             bvh,
-            shallow,
             frame,
             bounds,
             sibling_eps,
@@ -353,22 +259,6 @@ impl Geometry {
         }
     }
 
-    /// Traverses the BVH along `ray` with the stack its depth needs (see
-    /// [`traverse_with`]).
-    #[inline(always)]
-    fn traverse(
-        &self,
-        bvh: &CwBvh,
-        ray: &mut TraversalRay,
-        mut visit: impl FnMut(&mut TraversalRay, usize) -> bool,
-    ) {
-        if self.shallow {
-            traverse_with::<SHALLOW_STACK>(bvh, ray, &mut visit);
-        } else {
-            traverse_with::<DEEP_STACK>(bvh, ray, &mut visit);
-        }
-    }
-
     /// The closest hit along `ray` with `t ∈ (0, ∞)`. `from` is the
     /// primitive the origin lies on (`None` for a free point): a planar
     /// `from` is never hit, a sphere `from` only at its far root; other
@@ -386,7 +276,7 @@ impl Geometry {
         // f32 distance for pruning.
         let mut best_t = f64::INFINITY;
         let mut best = usize::MAX;
-        self.traverse(bvh, &mut tray, |tray, id| {
+        bvh.traverse(&mut tray, |tray, id| {
             if let Some(t) = self.candidate(&self.slots[id], &q, best_t) {
                 best_t = t;
                 best = id;
@@ -446,7 +336,7 @@ impl Geometry {
             return false;
         };
         let mut hit = false;
-        self.traverse(bvh, &mut tray, |_, id| {
+        bvh.traverse(&mut tray, |_, id| {
             hit = self.candidate(&self.slots[id], q, q.len).is_some();
             hit
         });

@@ -10,8 +10,9 @@
 //! conservative: every padded box that contains a true hit point is entered
 //! at least `margin` before the hit and left at least `margin` after it.
 
+use super::traverse::Ray as TraversalRay;
 use glam::{DVec3, Vec3A};
-use obvhs::{aabb::Aabb, ray::Ray as TraversalRay};
+use obvhs::aabb::Aabb;
 
 /// Scene diagonal in local units (the upper end of the power-of-two range).
 const LOCAL_DIAGONAL: f64 = 1024.0;
@@ -90,6 +91,7 @@ impl Frame {
     ///
     /// Advancing a distant origin to the box keeps f32 coordinates small, so
     /// their rounding stays far below the margin.
+    #[inline(always)]
     pub(crate) fn traversal_ray(
         &self,
         o: DVec3,
@@ -110,14 +112,8 @@ impl Frame {
         let inv_direction = DVec3::select(zero, DVec3::splat(HUGE_INV as f64), inv).as_vec3a();
         if ol.cmpge(self.clip_min).all() && ol.cmple(self.clip_max).all() {
             // The usual case, an origin inside the scene: nothing to clip.
-            let ray = TraversalRay {
-                origin: ol.as_vec3a(),
-                direction: d.as_vec3a(),
-                inv_direction,
-                tmin: 0.0,
-                tmax: ((t_max * self.scale) as f32).next_up(),
-            };
-            return Some((ray, 0.0));
+            let tmax = ((t_max * self.scale) as f32).next_up();
+            return Some((TraversalRay::new(ol.as_vec3a(), inv_direction, tmax), 0.0));
         }
         let ta = (self.clip_min - ol) * inv;
         let tb = (self.clip_max - ol) * inv;
@@ -129,20 +125,15 @@ impl Frame {
             return None;
         }
         let origin = (ol + t0 * d).as_vec3a();
-        let direction = d.as_vec3a();
         let tmax = if t1.is_finite() {
             ((t1 - t0) as f32).next_up()
         } else {
             f32::INFINITY
         };
-        let ray = TraversalRay {
-            origin,
-            direction,
-            inv_direction,
-            tmin: 0.0,
-            tmax,
-        };
-        Some((ray, t0 / self.scale))
+        Some((
+            TraversalRay::new(origin, inv_direction, tmax),
+            t0 / self.scale,
+        ))
     }
 
     /// The traversal distance (local, f32, rounded up so pruning stays

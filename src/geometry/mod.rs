@@ -71,6 +71,7 @@ mod frame;
 mod intersect;
 mod ray;
 mod shape;
+mod traverse;
 
 pub use bvh::{Geometry, Hit, Prim};
 pub use ray::Ray;
