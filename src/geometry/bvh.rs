@@ -272,8 +272,8 @@ impl Geometry {
             .frame
             .traversal_ray(ray.origin, ray.dir, f64::INFINITY)?;
         let q = self.query(ray.origin, from, ray.dir, f64::INFINITY, ray.origin, None);
-        // The exact f64 best hit is tracked here; obvhs only sees a rounded-up
-        // f32 distance for pruning.
+        // The exact f64 best hit is tracked here; the traversal only sees a
+        // rounded-up f32 distance for pruning.
         let mut best_t = f64::INFINITY;
         let mut best = usize::MAX;
         bvh.traverse(&mut tray, |tray, id| {

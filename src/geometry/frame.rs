@@ -1,8 +1,9 @@
-//! The local f32 frame in which obvhs traverses the BVH.
+//! The local f32 frame in which the BVH is traversed.
 //!
-//! World geometry is f64; obvhs is f32 and clamps every node's entry
-//! distance to at least `1e-4` (its internal `EPSILON`, independent of
-//! `Ray::tmin`). The frame therefore recentres the scene on its bounds'
+//! World geometry is f64; the traversal (obvhs's node test, run on decoded
+//! nodes in `traverse.rs`) is f32 and clamps every node's entry distance to
+//! at least `1e-4` (obvhs's internal `EPSILON`, independent of the ray's
+//! `tmin`). The frame therefore recentres the scene on its bounds'
 //! centre and rescales it by a power of two (exact in binary) so that the
 //! scene diagonal is `(512, 1024]` local units. Boxes are padded by a margin
 //! of at least `5e-3` local units, far above both f32 resolution there

@@ -9,7 +9,7 @@
 //! # Robustness design
 //!
 //! The scene may sit 10⁵ m from the origin or be 10⁻⁴ m across, while the
-//! obvhs traversal is `f32`. Nothing here uses an epsilon fixed in metres;
+//! BVH traversal (obvhs's, see `traverse.rs`) is `f32`. Nothing here uses an epsilon fixed in metres;
 //! every tolerance is relative to the scene diagonal or to the resolution
 //! of the coordinates themselves.
 //!
@@ -17,8 +17,8 @@
 //!   exactly in `f64` inside the traversal closure, on offsets `o − c` from
 //!   the primitive (exact by Sterbenz when `o` is near it, so far-off scenes
 //!   keep full relative precision). The closure keeps the `f64` distance and
-//!   primitive of the best hit itself and hands obvhs only a rounded-up
-//!   `f32` distance, so obvhs's pruning is conservative.
+//!   primitive of the best hit itself and hands the traversal only a
+//!   rounded-up `f32` distance, so its pruning is conservative.
 //! * **Local f32 frame.** Boxes and rays are converted to `f32` in a frame
 //!   centred on the scene bounds' centre and scaled by a power of two so the
 //!   scene diagonal is 512–1024 units; that keeps coordinates small and
