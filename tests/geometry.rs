@@ -801,3 +801,42 @@ fn bvh_matches_brute_force_tiny_and_far() {
     let r = DMat3::from_axis_angle(DVec3::new(-2.0, 1.0, 0.5).normalize(), 1.1);
     check_brute(Xf::new(DVec3::new(1e5, 2e4, -1e5), 1e-4, r), 1e-4);
 }
+
+/// A degenerate mesh (many coincident triangles, plus a stack of nested
+/// ones) makes a BVH far deeper than a sane one (over a hundred levels);
+/// queries still work: the nearest copy is found and the stack blocks.
+#[test]
+fn degenerate_deep_bvh_is_traversed() {
+    let tri = |s: f64, z: f64| Shape::Triangle {
+        p: [
+            DVec3::new(0.0, 0.0, z),
+            DVec3::new(s, 0.0, z),
+            DVec3::new(0.0, s, z),
+        ],
+    };
+    let mut prims: Vec<Prim> = (0..1000).map(|i| prim(tri(1.0, 0.0), 0, i)).collect();
+    // Nested, ever smaller copies above the stack, each its own owner.
+    prims.extend(
+        (0..200).map(|i| prim(tri(0.97f64.powi(i as i32), 1.0 + 1e-3 * i as f64), 1 + i, 0)),
+    );
+    let g = Geometry::new(prims);
+    let o = DVec3::new(0.01, 0.01, 5.0);
+    let hit = cast(&g, o, -DVec3::Z, None).expect("hits the nested stack");
+    // The topmost nested triangle that still covers (0.01, 0.01), the
+    // last i with 0.97^i > 0.02 (i = 128), is hit.
+    let top = (0..200)
+        .rev()
+        .find(|&i| 0.97f64.powi(i) > 0.02)
+        .expect("some");
+    assert_eq!(top, 128);
+    assert!(
+        (hit.p.z - (1.0 + 1e-3 * top as f64)).abs() < 1e-12,
+        "{:?}",
+        hit.p
+    );
+    let below = DVec3::new(0.01, 0.01, -1.0);
+    let h2 = cast(&g, below, DVec3::Z, None).expect("hits the coincident pile");
+    assert!(h2.p.z.abs() < 1e-12 && h2.prim < 1000, "{h2:?}");
+    assert!(!g.visible(o, None, below, None));
+    assert!(g.visible(o, None, DVec3::new(2.0, 2.0, 5.0), None));
+}

@@ -30,6 +30,14 @@ const SHALLOW_STACK: usize = 8;
 /// Stack capacity for deeper BVHs (at most that many levels).
 const DEEP_STACK: usize = 64;
 
+thread_local! {
+    /// The stack for BVHs deeper than [`DEEP_STACK`] levels (degenerate
+    /// input: obvhs builds 143 levels for 1000 coincident triangles),
+    /// grown once per thread to the deepest tree seen.
+    static HUGE_STACK: std::cell::RefCell<Vec<(u32, u32)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// A traversal ray in the local `f32` frame.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Ray {
@@ -162,22 +170,17 @@ impl Node {
 #[derive(Clone, Debug)]
 pub(crate) struct Bvh {
     nodes: Vec<Node>,
-    /// Whether the tree has at most [`SHALLOW_STACK`] levels.
-    shallow: bool,
+    /// Node levels, counting the root: the traversal stack needs at most
+    /// `levels − 1` entries.
+    levels: usize,
 }
 
 impl Bvh {
-    /// Decodes `bvh`. Panics if it is deeper than [`DEEP_STACK`] levels
-    /// (obvhs's own traversal only supports 32).
+    /// Decodes `bvh`.
     pub(crate) fn new(bvh: &CwBvh) -> Bvh {
-        let levels = levels(bvh);
-        assert!(
-            levels <= DEEP_STACK,
-            "BVH of {levels} levels exceeds the traversal stack ({DEEP_STACK})"
-        );
         Bvh {
             nodes: bvh.nodes.iter().map(Node::new).collect(),
-            shallow: levels <= SHALLOW_STACK,
+            levels: levels(bvh),
         }
     }
 
@@ -187,26 +190,35 @@ impl Bvh {
     /// returns true.
     #[inline(always)]
     pub(crate) fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(&mut Ray, usize) -> bool) {
-        if self.shallow {
-            self.traverse_with::<SHALLOW_STACK>(ray, &mut visit);
+        if self.levels <= SHALLOW_STACK {
+            self.traverse_with(ray, &mut [(0, 0); SHALLOW_STACK], &mut visit);
+        } else if self.levels <= DEEP_STACK {
+            self.traverse_with(ray, &mut [(0, 0); DEEP_STACK], &mut visit);
         } else {
-            self.traverse_with::<DEEP_STACK>(ray, &mut visit);
+            HUGE_STACK.with(|stack| {
+                let mut stack = stack.borrow_mut();
+                if stack.len() < self.levels {
+                    stack.resize(self.levels, (0, 0));
+                }
+                self.traverse_with(ray, &mut stack, &mut visit);
+            });
         }
     }
 
-    /// [`Bvh::traverse`] with an `N`-entry stack: obvhs's `traverse!` loop.
+    /// [`Bvh::traverse`] with a stack of at least `levels − 1` entries:
+    /// obvhs's `traverse!` loop.
     /// Groups are `(base index, bit mask)`: node groups have child slots in
     /// the high byte, primitive groups primitive offsets in the low 24 bits.
     #[inline(always)]
-    fn traverse_with<const N: usize>(
+    fn traverse_with(
         &self,
         ray: &mut Ray,
+        stack: &mut [(u32, u32)],
         mut visit: impl FnMut(&mut Ray, usize) -> bool,
     ) {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = [(0u32, 0u32); N];
         let mut len = 0;
         // The root, as a group of one inner child.
         let mut nodes = (0u32, 0x8000_0000u32);
