@@ -12,9 +12,24 @@
 //!
 //! Every point of a scrambled sequence is uniformly distributed, so each
 //! pair is an unbiased sample; pairs of one replicate are correlated, so
-//! errors are estimated from independent replicates (`run::tally`). The
-//! crate's f32 output is completed to 53 bits with uniform jitter below its
-//! 2⁻²⁴ resolution, which keeps every coordinate exactly uniform.
+//! errors are estimated from independent replicates (`run::tally`).
+//!
+//! All 7 sets (28 dimensions) are made when the sampler is: almost every
+//! pair reads almost all of them (6.8 sets on average in the Cornell box
+//! at depth 5), and a fixed array read is cheaper than a check per read.
+//!
+//! Resolution: a coordinate is x·2⁻³² + (j + ½)·2⁻⁴⁸, with x the full
+//! 32-bit scrambled Sobol' coordinate (the crate's f32 keeps only its top
+//! 23 bits) and j 16 bits of the pair's stream, one u64 per 4-D set. For an
+//! ideal Owen scramble x is uniform on the 2³² grid (Owen 1995), so the
+//! coordinate is uniform on the midpoints of the 2⁴⁸ grid: its mean is
+//! exactly ½, it is never 0 or 1, and its distribution function is within
+//! 2⁻⁴⁹ ≈ 1.8·10⁻¹⁵ of U[0, 1)'s, which bounds the bias of any estimate by
+//! 1.8·10⁻¹⁵ times the integrand's variation in that coordinate, far below
+//! the rounding of the f64 path computations themselves.
+//!
+//! On x86-64 processors with SSE4.1 the sets are made with its 32-bit
+//! vector multiply (module `x86`), bit-identical to the crate's SSE2 code.
 
 use super::rng::Rng;
 use sobol_burley::parts::{
@@ -41,8 +56,10 @@ pub enum Side {
 }
 
 const SETS: usize = 7;
-/// 2⁻²⁴ (the f32 step of the Sobol' values) / 2³² (the jitter's bits).
-const JITTER: f64 = 1.0 / (1u64 << 56) as f64;
+
+/// The per-lane constants of the crate's dimension scramble
+/// (`sobol_burley::sample_4d`).
+const LANE_KEYS: [u32; 4] = [0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8];
 
 /// The Sobol' generator matrices of the sets, applied to each hex digit of
 /// the top 16 bits of a (bit-reversed) index: `[set][digit][value]`. The
@@ -71,13 +88,15 @@ fn digit_table() -> &'static DigitTable {
 
 /// The leading dimensions of one pair: point `index` of the scrambled
 /// sequence, computed as `sobol_burley::sample_4d(index, set, scramble)`
-/// does (and bit-identical to it), with the index shuffle done once per pair
-/// and the matrix product by table.
+/// does (and bit-identical to it before its conversion to f32), with the
+/// index shuffle and the seed's part of the dimension scramble done once per
+/// pair and the matrix product by table.
 struct Qmc {
     table: &'static DigitTable,
     /// The top 16 bits of the shuffled, bit-reversed index.
     digits: u32,
-    scramble: u32,
+    /// `scramble · 0x9c8f2d3b ^ LANE_KEYS`; a set's key is this `^ set`.
+    keys: [u32; 4],
 }
 
 impl Qmc {
@@ -87,12 +106,14 @@ impl Qmc {
         Qmc {
             table: digit_table(),
             digits: shuffled >> 16,
-            scramble,
+            keys: LANE_KEYS.map(|k| k ^ scramble.wrapping_mul(0x9c8f2d3b)),
         }
     }
 
+    /// Set `set` as 32-bit fixed-point fractions (the crate's f32 are their
+    /// top 23 bits).
     #[inline]
-    fn sample_4d(&self, set: usize) -> [f32; 4] {
+    fn sample_4d_bits(&self, set: usize) -> [u32; 4] {
         let t = &self.table[set];
         let d = self.digits as usize;
         let mut x = [0u32; 4];
@@ -103,35 +124,168 @@ impl Qmc {
             }
         }
         // Owen scrambling per dimension, as in `sobol_burley::sample_4d`.
-        let seed = self.scramble.wrapping_mul(0x9c8f2d3b);
-        let scramble = Int4::from([seed; 4])
-            ^ Int4::from([set as u32; 4])
-            ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]);
-        owen_scramble_int4_rev(Int4::from(x), hash_int4(scramble))
+        let key = Int4::from(self.keys) ^ Int4::from([set as u32; 4]);
+        owen_scramble_int4_rev(Int4::from(x), hash_int4(key))
             .reverse_bits()
-            .to_f32_norm()
+            .into()
+    }
+
+    /// All sets, completed with 16 bits of `rng` per coordinate (module
+    /// doc), by the fastest path the processor has.
+    #[inline]
+    fn fill(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("sse4.1")
+            && std::arch::is_x86_feature_detected!("ssse3")
+        {
+            // SAFETY: the processor has the features `x86::fill` needs.
+            unsafe { x86::fill(self.table, self.digits, self.keys, rng, dims) };
+            return;
+        }
+        self.fill_portable(rng, dims);
+    }
+
+    /// [`Qmc::fill`] with the crate's `Int4` (SSE2 on x86-64).
+    fn fill_portable(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS]) {
+        for (set, d) in dims.iter_mut().enumerate() {
+            let x = self.sample_4d_bits(set);
+            // 16 bits per lane, one u64 per set (module doc).
+            let j = rng.next_u64();
+            for (lane, (o, x)) in d.iter_mut().zip(x).enumerate() {
+                *o = to_unit(x, j >> (16 * lane));
+            }
+        }
+    }
+}
+
+/// x·2⁻³² + (j + ½)·2⁻⁴⁸ for the low 16 bits j of `jitter`, exactly: the
+/// 48 bits and the half step fill the 52-bit mantissa of a number in [1, 2),
+/// and subtracting 1 is exact.
+#[inline]
+fn to_unit(x: u32, jitter: u64) -> f64 {
+    const ONE: u64 = 0x3ff0_0000_0000_0000;
+    f64::from_bits(ONE | (x as u64) << 20 | (jitter & 0xffff) << 4 | 1 << 3) - 1.0
+}
+
+/// The leading dimensions with SSE4.1's 32-bit multiply (`pmulld`) and
+/// SSSE3's byte shuffle (`pshufb`), which the baseline x86-64 target lacks:
+/// the crate's SSE2 `Int4` emulates each 4-lane multiply with two 64-bit
+/// ones and shuffles, and bit reversal with five mask-and-shift stages. The
+/// arithmetic is the same integer arithmetic, so the points are
+/// bit-identical to [`Qmc::fill_portable`]'s (tested), only cheaper.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{DigitTable, Rng, SETS};
+    use core::arch::x86_64::*;
+
+    #[inline]
+    #[target_feature(enable = "sse4.1,ssse3")]
+    fn splat(x: u32) -> __m128i {
+        _mm_set1_epi32(x as i32)
+    }
+
+    #[inline]
+    #[target_feature(enable = "sse4.1,ssse3")]
+    fn load(x: &[u32; 4]) -> __m128i {
+        // SAFETY: `x` is 16 readable bytes; the load is unaligned.
+        unsafe { _mm_loadu_si128(x.as_ptr().cast()) }
+    }
+
+    /// Bit reversal of each 32-bit lane: reverse the bytes, then each byte's
+    /// two nibbles by table.
+    #[inline]
+    #[target_feature(enable = "sse4.1,ssse3")]
+    fn reverse_bits(x: __m128i) -> __m128i {
+        let bytes = _mm_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12);
+        // rev4(n) and rev4(n) << 4 for n = 0‥15.
+        let rev_lo = _mm_setr_epi8(0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15);
+        let rev_hi = _mm_slli_epi16(rev_lo, 4);
+        let nibble = splat(0x0f0f_0f0f);
+        let x = _mm_shuffle_epi8(x, bytes);
+        let lo = _mm_and_si128(x, nibble);
+        let hi = _mm_and_si128(_mm_srli_epi16(x, 4), nibble);
+        _mm_or_si128(_mm_shuffle_epi8(rev_hi, lo), _mm_shuffle_epi8(rev_lo, hi))
+    }
+
+    /// [`super::Qmc::fill_portable`] with 4-lane integer vectors.
+    #[target_feature(enable = "sse4.1,ssse3")]
+    pub(super) fn fill(
+        table: &DigitTable,
+        digits: u32,
+        keys: [u32; 4],
+        rng: &mut Rng,
+        dims: &mut [[f64; 4]; SETS],
+    ) {
+        let d = digits as usize;
+        let keys = load(&keys);
+        let exponent = _mm_set1_epi64x(0x3ff0_0000_0000_0008);
+        let one = _mm_set1_pd(1.0);
+        for (set, (t, out)) in table.iter().zip(dims.iter_mut()).enumerate() {
+            let mut x = load(&t[0][d >> 12]);
+            x = _mm_xor_si128(x, load(&t[1][(d >> 8) & 15]));
+            x = _mm_xor_si128(x, load(&t[2][(d >> 4) & 15]));
+            x = _mm_xor_si128(x, load(&t[3][d & 15]));
+            // sobol_burley::parts::hash_int4(keys ^ set).
+            let mut h = _mm_xor_si128(keys, splat(set as u32 ^ 0xe6fe3beb));
+            h = _mm_xor_si128(h, _mm_srli_epi32(h, 16));
+            h = _mm_mullo_epi32(h, splat(0x7feb352d));
+            h = _mm_xor_si128(h, _mm_srli_epi32(h, 15));
+            h = _mm_mullo_epi32(h, splat(0x846ca68b));
+            h = _mm_xor_si128(h, _mm_srli_epi32(h, 16));
+            // sobol_burley::parts::owen_scramble_int4_rev(x, h).
+            x = _mm_xor_si128(x, _mm_mullo_epi32(x, splat(0x3d20adea)));
+            x = _mm_add_epi32(x, h);
+            x = _mm_mullo_epi32(x, _mm_or_si128(_mm_srli_epi32(h, 16), splat(1)));
+            x = _mm_xor_si128(x, _mm_mullo_epi32(x, splat(0x05526c56)));
+            x = _mm_xor_si128(x, _mm_mullo_epi32(x, splat(0x53a22864)));
+            let x = reverse_bits(x);
+            // super::to_unit per lane: x << 20 | j << 4 | 8 in the mantissa.
+            let j = _mm_cvtsi64_si128(rng.next_u64() as i64);
+            let lanes = [
+                (_mm_cvtepu32_epi64(x), _mm_cvtepu16_epi64(j)),
+                (
+                    _mm_cvtepu32_epi64(_mm_srli_si128(x, 8)),
+                    _mm_cvtepu16_epi64(_mm_srli_si128(j, 4)),
+                ),
+            ];
+            for (half, (x, j)) in out.chunks_exact_mut(2).zip(lanes) {
+                let bits = _mm_or_si128(
+                    _mm_or_si128(_mm_slli_epi64(x, 20), _mm_slli_epi64(j, 4)),
+                    exponent,
+                );
+                let v = _mm_sub_pd(_mm_castsi128_pd(bits), one);
+                // SAFETY: `half` is two f64; the store is unaligned.
+                unsafe { _mm_storeu_pd(half.as_mut_ptr(), v) };
+            }
+        }
     }
 }
 
 /// Random numbers for one pair.
 pub struct Sampler {
     rng: Rng,
-    qmc: Option<Qmc>,
-    cache: [[f64; 4]; SETS],
-    have: u8,
+    /// The 7 leading 4-D sets.
+    dims: [[f64; 4]; SETS],
 }
 
 impl Sampler {
     /// A sampler whose tail stream is keyed by `key` and whose leading
     /// dimensions, for `Some((index, scramble))`, are point `index` (< 2¹⁶)
-    /// of the Sobol' sequence scrambled by `scramble`.
+    /// of the Sobol' sequence scrambled by `scramble`; for `None`, the
+    /// stream's first 28 uniforms.
+    #[inline]
     pub fn new(key: &[u64], qmc: Option<(u32, u32)>) -> Self {
-        Sampler {
-            rng: Rng::from_key(key),
-            qmc: qmc.map(|(index, scramble)| Qmc::new(index, scramble)),
-            cache: [[0.0; 4]; SETS],
-            have: 0,
+        let mut rng = Rng::from_key(key);
+        let mut dims = [[0.0; 4]; SETS];
+        match qmc {
+            Some((index, scramble)) => Qmc::new(index, scramble).fill(&mut rng, &mut dims),
+            None => {
+                for o in dims.iter_mut().flatten() {
+                    *o = rng.uniform();
+                }
+            }
         }
+        Sampler { rng, dims }
     }
 
     /// The pair's own stream, for everything without a fixed dimension.
@@ -141,30 +295,8 @@ impl Sampler {
     }
 
     #[inline]
-    fn set(&mut self, s: usize) -> [f64; 4] {
-        if self.have & (1 << s) == 0 {
-            self.cache[s] = match &self.qmc {
-                Some(qmc) => {
-                    let q = qmc.sample_4d(s);
-                    // 32 random bits below each f32 value's 2⁻²⁴ step.
-                    let (a, b) = (self.rng.next_u64(), self.rng.next_u64());
-                    let bits = [a as u32, (a >> 32) as u32, b as u32, (b >> 32) as u32];
-                    let mut out = [0.0; 4];
-                    for ((o, v), j) in out.iter_mut().zip(q).zip(bits) {
-                        *o = (v as f64 + j as f64 * JITTER).min(1.0 - f64::EPSILON / 2.0);
-                    }
-                    out
-                }
-                None => [
-                    self.rng.uniform(),
-                    self.rng.uniform(),
-                    self.rng.uniform(),
-                    self.rng.uniform(),
-                ],
-            };
-            self.have |= 1 << s;
-        }
-        self.cache[s]
+    fn set(&self, s: usize) -> [f64; 4] {
+        self.dims[s]
     }
 
     /// Sensor point in its bin: (2-D position, extra for choosing a primitive).
@@ -238,6 +370,7 @@ impl Sampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sobol_burley::parts::{sobol_int4_rev, u32_to_f32_norm};
 
     #[test]
     fn sobol_points_are_stratified_and_uniform() {
@@ -264,10 +397,63 @@ mod tests {
             let scramble = rng.next_u64() as u32;
             let q = Qmc::new(index, scramble);
             for set in 0..SETS {
-                let ours = q.sample_4d(set);
+                let ours = q.sample_4d_bits(set);
+                // The crate's public f32 points are the top 23 bits …
                 let theirs = sobol_burley::sample_4d(index, set as u32, scramble);
-                assert_eq!(ours.map(f32::to_bits), theirs.map(f32::to_bits));
+                assert_eq!(
+                    ours.map(|x| u32_to_f32_norm(x).to_bits()),
+                    theirs.map(f32::to_bits)
+                );
+                // … of the crate's own parts composed as in its `sample_4d`.
+                let shuffled = owen_scramble_rev(index.reverse_bits(), hash(scramble ^ 0x79c68e4a));
+                let key = Int4::from([scramble.wrapping_mul(0x9c8f2d3b) ^ set as u32; 4])
+                    ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]);
+                let all: [u32; 4] =
+                    owen_scramble_int4_rev(sobol_int4_rev(shuffled, set as u32), hash_int4(key))
+                        .reverse_bits()
+                        .into();
+                assert_eq!(ours, all);
             }
         }
+    }
+
+    #[test]
+    fn coordinates_extend_the_sobol_bits_by_the_jitter() {
+        let mut rng = Rng::from_key(&[8]);
+        for _ in 0..2000 {
+            let index = (rng.next_u64() & 0xffff) as u32;
+            let scramble = rng.next_u64() as u32;
+            let key = [rng.next_u64()];
+            let s = Sampler::new(&key, Some((index, scramble)));
+            let q = Qmc::new(index, scramble);
+            let mut jitter = Rng::from_key(&key);
+            for set in 0..SETS {
+                let x = q.sample_4d_bits(set);
+                let j = jitter.next_u64();
+                for (lane, (&v, &x)) in s.dims[set].iter().zip(&x).enumerate() {
+                    assert!(v > 0.0 && v < 1.0);
+                    // Exactly x·2³² + j·2¹⁶ + ½ in units of 2⁻⁴⁸.
+                    let w = v * (1u64 << 48) as f64;
+                    assert_eq!(w.fract(), 0.5);
+                    let w = w as u64;
+                    assert_eq!((w >> 16) as u32, x);
+                    assert_eq!(w & 0xffff, (j >> (16 * lane)) & 0xffff);
+                }
+            }
+        }
+        // The dispatched path (SSE4.1 where there is one) against the
+        // portable one.
+        for _ in 0..2000 {
+            let index = (rng.next_u64() & 0xffff) as u32;
+            let q = Qmc::new(index, rng.next_u64() as u32);
+            let (mut a, mut b) = ([[0.0; 4]; SETS], [[0.0; 4]; SETS]);
+            let key = [rng.next_u64()];
+            q.fill(&mut Rng::from_key(&key), &mut a);
+            q.fill_portable(&mut Rng::from_key(&key), &mut b);
+            assert_eq!(a, b);
+        }
+        // The extremes of the grid.
+        assert_eq!(to_unit(0, 0), 0.5 / (1u64 << 48) as f64);
+        assert_eq!(to_unit(u32::MAX, 0xffff), 1.0 - 0.5 / (1u64 << 48) as f64);
     }
 }
