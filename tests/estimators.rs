@@ -70,6 +70,24 @@ fn value(scene: &Scene, s: &Settings, group: usize) -> (f64, f64) {
     (t.mean(0), t.std_error(0))
 }
 
+/// Measurement 0 of `group` to about the relative error of `s`'s error
+/// rule, without that rule's bias: stopping when the estimated error
+/// first meets the target favours runs that have not yet drawn a rare
+/// large sample, whose mean and error are both low (for a skewed strategy
+/// such as (3,1) the stopped means sit about 1σ low on average). So a
+/// pilot run finds the iteration count and a second run with another seed
+/// does exactly that many iterations, independently of its own samples.
+fn value_to_error(scene: &Scene, s: &Settings, group: usize) -> (f64, f64) {
+    let pilot = run(scene, s, &mut |_, _| {});
+    let mut fixed = *s;
+    fixed.seed = s.seed.wrapping_add(1000);
+    fixed.stop = Stop {
+        spp: Some(pilot.groups[group].tally.n),
+        ..Stop::default()
+    };
+    value(scene, &fixed, group)
+}
+
 /// Strategies (s, t) with s + t = n, used alone and unweighted, estimate
 /// the same quantity: the contribution of paths with n − 2 bounces.
 fn strategies_agree(n: usize) {
@@ -77,7 +95,7 @@ fn strategies_agree(n: usize) {
     let scene = room();
     let mut results = Vec::new();
     for s in 0..=n {
-        let (v, e) = value(
+        let (v, e) = value_to_error(
             &scene,
             &to_error(Strategies::Bdpt, Some((s, n - s)), None, e),
             0,
@@ -91,7 +109,7 @@ fn strategies_agree(n: usize) {
     }
     // The MIS combination over exactly these paths.
     let (all_v, all_e) = {
-        let hi = value(
+        let hi = value_to_error(
             &scene,
             &to_error(Strategies::Bdpt, None, Some(n as u32 - 2), e / 2.0),
             0,
@@ -103,7 +121,7 @@ fn strategies_agree(n: usize) {
             // with independent seeds.
             let mut lo_s = to_error(Strategies::Bdpt, None, Some(n as u32 - 3), e / 2.0);
             lo_s.seed = 8;
-            let lo = value(&scene, &lo_s, 0);
+            let lo = value_to_error(&scene, &lo_s, 0);
             (hi.0 - lo.0, (hi.1 * hi.1 + lo.1 * lo.1).sqrt())
         }
     };
