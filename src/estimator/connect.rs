@@ -140,11 +140,19 @@ impl Ctx<'_> {
     /// 1 for a strategy run alone, else the O(1) recursive weight. Unit
     /// tests also compute the explicit reference weight and compare.
     #[inline]
-    fn weight(&self, c: &Connection, e: Option<&Edge>, mis: &mut MisScratch) -> f64 {
+    fn weight(
+        &self,
+        c: &Connection,
+        e: Option<(&Vertex, &Vertex, &Edge)>,
+        mis: &mut MisScratch,
+    ) -> f64 {
         if self.est.only.is_some() {
             return 1.0;
         }
-        let w = mis::weight_fast(self.dens, self.est, c, e);
+        let w = match e {
+            Some((y, z, e)) => mis::weight_edge(self.dens, self.est, c, y, z, e),
+            None => mis::weight_fast(self.dens, self.est, c, None),
+        };
         #[cfg(test)]
         mis.check(self.dens, self.est, c, w);
         #[cfg(not(test))]
@@ -295,7 +303,7 @@ impl Ctx<'_> {
             z_pdf: ez.pdf,
             z_pdf_rev: ez.pdf_rev,
         };
-        Some((bin, value * self.weight(c, Some(&edge), mis)))
+        Some((bin, value * self.weight(c, Some((y, z, &edge)), mis)))
     }
 
     /// Strategy (s, t) with t ≥ 1: returns (bin, weighted contribution).

@@ -283,6 +283,97 @@ pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Ed
     }
 }
 
+/// [`weight_fast`] for a connection by edge `e` (s ≥ 1, t ≥ 1) between
+/// y = x_{s−1} and z = x_s, which the caller has at hand: the same value
+/// with the vertices read directly.
+#[inline]
+pub fn weight_edge(
+    d: &Densities,
+    est: &Estimator,
+    c: &Connection,
+    y: &Vertex,
+    z: &Vertex,
+    e: &Edge,
+) -> f64 {
+    match est.heuristic {
+        Heuristic::Balance => weight_edge_in::<false>(d, est, c, y, z, e),
+        Heuristic::Power => weight_edge_in::<true>(d, est, c, y, z, e),
+    }
+}
+
+/// [`weight_edge`] for one heuristic (`POWER`: β = 2, else β = 1).
+#[inline(always)]
+fn weight_edge_in<const POWER: bool>(
+    d: &Densities,
+    est: &Estimator,
+    c: &Connection,
+    y: &Vertex,
+    z: &Vertex,
+    e: &Edge,
+) -> f64 {
+    let (s, t) = (c.s, c.t);
+    let all = est.strategies == Strategies::Bdpt;
+    let p = |x: f64| {
+        let x = remap0(x);
+        if POWER {
+            x * x
+        } else {
+            x
+        }
+    };
+    // As in `weight_fast_in`, each side as a fraction with one division.
+    let (mut en, mut ed) = (0.0, 1.0);
+    if est.strategies.allows(s + 1, t - 1) {
+        let pl = p(e.y_pdf * e.to_z);
+        ed = p(z.pdf_fwd);
+        if t == 1 {
+            if d.group.intersectable_shape().is_some() {
+                en = pl;
+            }
+        } else {
+            let zp = &c.eye[t - 2];
+            let d2 = p(zp.pdf_fwd);
+            let v = if zp.delta { 0.0 } else { d2 };
+            en = if all {
+                ed *= d2;
+                pl * (v + p(e.z_pdf_rev * z.g_rev) * zp.mis_sum)
+            } else if zp.delta {
+                0.0
+            } else {
+                pl
+            };
+        }
+    }
+    let (mut ln, mut ld) = (0.0, 1.0);
+    if est.strategies.allows(s - 1, t + 1) {
+        let pe = p(e.z_pdf * e.to_y);
+        ld = p(y.pdf_fwd);
+        if s == 1 {
+            if d.light_hittable(y) {
+                ln = pe;
+            }
+        } else {
+            let yp = &c.light[s - 2];
+            let d2 = p(yp.pdf_fwd);
+            let v = if yp.delta { 0.0 } else { d2 };
+            ln = if all {
+                ld *= d2;
+                pe * (v + p(e.y_pdf_rev * y.g_rev) * yp.mis_sum)
+            } else if yp.delta {
+                0.0
+            } else {
+                pe
+            };
+        }
+    }
+    let w = ed * ld / (ed * ld + en * ld + ln * ed);
+    if w.is_finite() {
+        w
+    } else {
+        1.0 / (1.0 + en / ed + ln / ld)
+    }
+}
+
 /// [`weight_fast`] for one heuristic (`POWER`: β = 2, else β = 1).
 #[inline(always)]
 fn weight_fast_in<const POWER: bool>(
