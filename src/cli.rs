@@ -5,7 +5,7 @@ use crate::math::sampler::SamplerKind;
 use crate::run::{self, output, Settings, Stop};
 use crate::scene::{parse_scene, parse_sensors, InputError, Scene};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 /// The embedded default scene (also shipped as scenes/default.json).
@@ -383,27 +383,35 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         scene: &names.0,
         sensors: &names.1,
     };
-    let render = |f: FormatArg| -> String {
+    let render = |f: FormatArg, w: &mut dyn Write| -> std::io::Result<()> {
         match f {
-            FormatArg::Json => {
-                let v = output::to_json(&src, &settings, &result, &rows);
-                serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"
-            }
-            FormatArg::Csv => output::to_csv(&rows),
-            FormatArg::Table => output::to_table(&src, &settings, &result, &rows),
+            FormatArg::Json => output::write_json(w, &src, &settings, &result, &rows),
+            FormatArg::Csv => output::write_csv(w, &rows),
+            FormatArg::Table => output::write_table(w, &src, &settings, &result, &rows),
         }
+    };
+    // The terminal: written as it goes (a camera's table can be millions
+    // of lines); a closed pipe is the reader's choice, not an error.
+    let print = |f: FormatArg| {
+        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+        let _ = render(f, &mut out).and_then(|()| out.flush());
     };
     match &a.output {
         Some(path) => {
-            let text = render(a.format.unwrap_or(FormatArg::Json));
-            write_atomically(path, &text)?;
+            let format = a.format.unwrap_or(FormatArg::Json);
+            run::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
+                Failure {
+                    code: 1,
+                    message: format!("{}: cannot write output: {e}", path.display()),
+                }
+            })?;
             if !a.quiet {
-                print!("{}", render(FormatArg::Table));
+                print(FormatArg::Table);
             }
         }
         None => {
             if !a.quiet || a.format.is_some() {
-                print!("{}", render(a.format.unwrap_or(FormatArg::Table)));
+                print(a.format.unwrap_or(FormatArg::Table));
             }
         }
     }
@@ -425,15 +433,6 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
-}
-
-/// Write to a temporary file beside `path`, then rename: a reader never
-/// sees a partial output file.
-fn write_atomically(path: &Path, text: &str) -> Result<(), Failure> {
-    run::output::write_atomically(path, text.as_bytes()).map_err(|e| Failure {
-        code: 1,
-        message: format!("{}: cannot write output: {e}", path.display()),
-    })
 }
 
 fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {

@@ -69,6 +69,8 @@ fn json_output_follows_the_contract() {
     assert_eq!(m["bin"], 0);
     assert_eq!(m["unit"], "W m^-2");
     assert_eq!(m["samples"], 4096);
+    assert_eq!(m["status"], "ok");
+    assert!(m.get("reason").is_none(), "{m}");
     let (value, err) = (
         m["value"].as_f64().expect("value"),
         m["std_error"].as_f64().expect("σ"),
@@ -78,6 +80,30 @@ fn json_output_follows_the_contract() {
         "{value} ± {err}"
     );
     assert!(!radsense::run::output::partial_path(&path).exists());
+}
+
+/// An output that cannot be written is an error naming the file (exit 1),
+/// and no partial file is left behind.
+#[test]
+fn unwritable_output_is_an_error() {
+    let dir = tmp("no-such-dir");
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = dir.join("out.json");
+    let o = radsense(&[
+        "run",
+        "--spp",
+        "8",
+        "-q",
+        "-o",
+        path.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("out.json") && err.contains("cannot write output"),
+        "{err}"
+    );
+    assert!(!path.exists() && !radsense::run::output::partial_path(&path).exists());
 }
 
 #[test]
@@ -116,6 +142,7 @@ fn unreachable_measurements_are_said_not_zeroed() {
     let m = &v["measurements"][0];
     assert_eq!(m["status"], "unreachable");
     assert!(m["value"].is_null() && m["std_error"].is_null());
+    assert!(m["reason"].as_str().is_some_and(|r| !r.is_empty()), "{m}");
     assert!(v["notes"].as_array().is_some_and(|n| !n.is_empty()));
     let table = radsense(&[
         "run",

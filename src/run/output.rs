@@ -3,8 +3,10 @@
 
 use super::{RunResult, Settings};
 use crate::scene::Scene;
+use serde::ser::{SerializeSeq, Serializer};
+use serde::Serialize;
 use serde_json::{json, Value};
-use std::fmt::Write as _;
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// The temporary file an output is written to before it is renamed into
@@ -18,9 +20,25 @@ pub fn partial_path(path: &Path) -> PathBuf {
 /// Write `bytes` to `path` through [`partial_path`] and a rename, so that
 /// a reader never finds a partial file at `path` (a failed write removes
 /// the temporary and leaves `path` as it was).
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomically_with(path, &mut |w| w.write_all(bytes))
+}
+
+/// [`write_atomically`] for output that `write` streams into a buffered
+/// writer, so that a large output (a megapixel camera's measurement
+/// vector) is never held in memory whole.
+pub fn write_atomically_with(
+    path: &Path,
+    write: &mut dyn FnMut(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     let tmp = partial_path(path);
-    let done = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    let done = std::fs::File::create(&tmp)
+        .and_then(|f| {
+            let mut w = BufWriter::new(f);
+            write(&mut w)?;
+            w.into_inner().map_err(|e| e.into_error())?.sync_all()
+        })
+        .and_then(|()| std::fs::rename(&tmp, path));
     if done.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -29,9 +47,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// One measurement row.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Row {
+pub struct Row<'a> {
     /// Sensor (group) name.
-    pub sensor: String,
+    pub sensor: &'a str,
     /// Bin index within the group.
     pub bin: u32,
     /// Estimate, `None` if the estimator cannot reach it.
@@ -47,13 +65,13 @@ pub struct Row {
 }
 
 /// The rows of a run, in sensor-file and bin order.
-pub fn rows(scene: &Scene, result: &RunResult) -> Vec<Row> {
-    let mut out = Vec::new();
+pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
+    let mut out = Vec::with_capacity(scene.sensors.iter().map(|g| g.bins() as usize).sum());
     for (g, r) in scene.sensors.iter().zip(&result.groups) {
         for b in 0..g.bins() as usize {
             let reachable = r.unreachable.is_none();
             out.push(Row {
-                sensor: g.name.clone(),
+                sensor: &g.name,
                 bin: b as u32,
                 value: reachable.then(|| r.tally.mean(b)),
                 std_error: reachable.then(|| r.tally.std_error(b)),
@@ -127,57 +145,106 @@ pub fn notes(settings: &Settings, result: &RunResult) -> Vec<String> {
     n
 }
 
-/// The JSON measurement vector.
-pub fn to_json(src: &Sources, settings: &Settings, result: &RunResult, rows: &[Row]) -> Value {
-    let measurements: Vec<Value> = rows
-        .iter()
-        .map(|r| {
-            let mut m = json!({
-                "sensor": r.sensor,
-                "bin": r.bin,
-                "value": r.value,
-                "std_error": r.std_error,
-                "unit": r.unit,
-                "samples": r.samples,
-                "status": if r.unreachable.is_some() { "unreachable" } else { "ok" },
-            });
-            if let Some(why) = r.unreachable {
-                m["reason"] = json!(why);
-            }
-            m
-        })
-        .collect();
-    json!({
-        "radsense": env!("CARGO_PKG_VERSION"),
-        "scene": src.scene,
-        "sensors": src.sensors,
-        "settings": settings_json(settings),
-        "time_s": result.time_s,
-        "paths": result.paths,
-        "rays": result.counters.rays,
-        "nonfinite_samples": result.counters.nonfinite,
-        "truncated_paths": result.counters.truncated,
-        "notes": notes(settings, result),
-        "measurements": measurements,
-    })
+/// One entry of the JSON `measurements` array (keys in alphabetical
+/// order, as everywhere in the file).
+#[derive(Serialize)]
+struct Measurement<'a> {
+    bin: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reason: Option<&'static str>,
+    samples: u64,
+    sensor: &'a str,
+    status: &'static str,
+    std_error: Option<f64>,
+    unit: &'static str,
+    value: Option<f64>,
+}
+
+/// The rows as a JSON array, serialised one by one.
+struct Measurements<'a>(&'a [Row<'a>]);
+
+impl Serialize for Measurements<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut seq = serializer.serialize_seq(Some(self.0.len()))?;
+        for r in self.0 {
+            seq.serialize_element(&Measurement {
+                bin: r.bin,
+                reason: r.unreachable,
+                samples: r.samples,
+                sensor: r.sensor,
+                status: if r.unreachable.is_some() {
+                    "unreachable"
+                } else {
+                    "ok"
+                },
+                std_error: r.std_error,
+                unit: r.unit,
+                value: r.value,
+            })?;
+        }
+        seq.end()
+    }
+}
+
+/// The JSON measurement vector (DESIGN.md, "Output"; keys in alphabetical
+/// order).
+#[derive(Serialize)]
+struct Report<'a> {
+    measurements: Measurements<'a>,
+    nonfinite_samples: u64,
+    notes: Vec<String>,
+    paths: u64,
+    radsense: &'static str,
+    rays: u64,
+    scene: &'a str,
+    sensors: &'a str,
+    settings: Value,
+    time_s: f64,
+    truncated_paths: u64,
+}
+
+/// Write the JSON measurement vector to `w` (pretty-printed, one
+/// measurement at a time: nothing the size of the output is built).
+pub fn write_json(
+    w: &mut dyn Write,
+    src: &Sources,
+    settings: &Settings,
+    result: &RunResult,
+    rows: &[Row],
+) -> io::Result<()> {
+    let report = Report {
+        measurements: Measurements(rows),
+        nonfinite_samples: result.counters.nonfinite,
+        notes: notes(settings, result),
+        paths: result.paths,
+        radsense: env!("CARGO_PKG_VERSION"),
+        rays: result.counters.rays,
+        scene: src.scene,
+        sensors: src.sensors,
+        settings: settings_json(settings),
+        time_s: result.time_s,
+        truncated_paths: result.counters.truncated,
+    };
+    serde_json::to_writer_pretty(&mut *w, &report)?;
+    w.write_all(b"\n")
 }
 
 /// CSV with a header row; unreachable values are empty fields.
-pub fn to_csv(rows: &[Row]) -> String {
-    let mut s = String::from("sensor,bin,value,std_error,unit,samples,status\n");
+pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
+    writeln!(s, "sensor,bin,value,std_error,unit,samples,status")?;
     for r in rows {
         let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
         let name = if r.sensor.contains([',', '"', '\n']) {
             format!("\"{}\"", r.sensor.replace('"', "\"\""))
         } else {
-            r.sensor.clone()
+            r.sensor.to_string()
         };
         let status = if r.unreachable.is_some() {
             "unreachable"
         } else {
             "ok"
         };
-        let _ = writeln!(
+        writeln!(
             s,
             "{name},{},{},{},{},{},{status}",
             r.bin,
@@ -185,15 +252,20 @@ pub fn to_csv(rows: &[Row]) -> String {
             num(r.std_error),
             r.unit,
             r.samples
-        );
+        )?;
     }
-    s
+    Ok(())
 }
 
 /// A table for people.
-pub fn to_table(src: &Sources, settings: &Settings, result: &RunResult, rows: &[Row]) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
+pub fn write_table(
+    s: &mut dyn Write,
+    src: &Sources,
+    settings: &Settings,
+    result: &RunResult,
+    rows: &[Row],
+) -> io::Result<()> {
+    writeln!(
         s,
         "radsense {}: {} + {}  [{}, seed {}]",
         env!("CARGO_PKG_VERSION"),
@@ -201,18 +273,18 @@ pub fn to_table(src: &Sources, settings: &Settings, result: &RunResult, rows: &[
         src.sensors,
         settings.estimator.strategies.name(),
         settings.seed
-    );
+    )?;
     let w = rows
         .iter()
         .map(|r| r.sensor.len())
         .max()
         .unwrap_or(6)
         .max(6);
-    let _ = writeln!(
+    writeln!(
         s,
         "{:<w$} {:>5} {:>14} {:>12} {:>8}  {:<13} {:>10}",
         "sensor", "bin", "value", "std_error", "rel", "unit", "samples"
-    );
+    )?;
     for r in rows {
         match (r.value, r.std_error) {
             (Some(v), Some(e)) => {
@@ -221,22 +293,22 @@ pub fn to_table(src: &Sources, settings: &Settings, result: &RunResult, rows: &[
                 } else {
                     "-".into()
                 };
-                let _ = writeln!(
+                writeln!(
                     s,
                     "{:<w$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13} {:>10}",
                     r.sensor, r.bin, v, e, rel, r.unit, r.samples
-                );
+                )?;
             }
             _ => {
-                let _ = writeln!(
+                writeln!(
                     s,
                     "{:<w$} {:>5} {:>14} {:>12} {:>8}  {:<13} {:>10}",
                     r.sensor, r.bin, "UNREACHABLE", "-", "-", r.unit, 0
-                );
+                )?;
             }
         }
     }
-    let _ = writeln!(
+    writeln!(
         s,
         "{} paths, {} rays in {:.2} s ({:.3e} paths/s, {:.3e} rays/s)",
         result.paths,
@@ -244,9 +316,9 @@ pub fn to_table(src: &Sources, settings: &Settings, result: &RunResult, rows: &[
         result.time_s,
         result.paths as f64 / result.time_s.max(1e-9),
         result.counters.rays as f64 / result.time_s.max(1e-9)
-    );
+    )?;
     for n in notes(settings, result) {
-        let _ = writeln!(s, "note: {n}");
+        writeln!(s, "note: {n}")?;
     }
-    s
+    Ok(())
 }
