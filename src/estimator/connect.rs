@@ -151,7 +151,7 @@ impl Ctx<'_> {
         }
         let w = match e {
             Some((y, z, e)) => mis::weight_edge(self.dens, self.est, c, y, z, e),
-            None => mis::weight_fast(self.dens, self.est, c, None),
+            None => mis::weight_hit(self.dens, self.est, c),
         };
         #[cfg(test)]
         mis.check(self.dens, self.est, c, w);

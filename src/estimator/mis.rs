@@ -4,7 +4,7 @@
 //! Two implementations of one formula: [`weight`], which writes out the
 //! densities of the whole path and sums over every strategy (O(path
 //! length); the reference, and what tests/mis.rs checks), and
-//! [`weight_fast`], which the estimator uses: the sums over the strategies
+//! [`weight_edge`] and [`weight_hit`], which the estimator uses: the sums over the strategies
 //! that differ from (s, t) only inside one subpath are kept per subpath
 //! vertex ([`prepare`]), so a connection costs four direction densities and
 //! O(1) arithmetic (the recursion of Georgiev 2012, "Implementing vertex
@@ -243,7 +243,7 @@ fn ratio(heuristic: Heuristic, num: f64, den: f64) -> f64 {
     }
 }
 
-/// Store in each vertex of a subpath the partial MIS sum [`weight_fast`]
+/// Store in each vertex of a subpath the partial MIS sum [`weight_edge`]
 /// needs. With r_k = (pdf_rev/pdf_fwd)^β at vertex k of either subpath
 /// (for an eye vertex the ratio pL/pE, for a light vertex pE/pL), and
 /// `valid(j)` whether the strategy that takes j vertices from this side is
@@ -266,9 +266,10 @@ pub fn prepare(path: &mut [Vertex], endpoint_hittable: bool, heuristic: Heuristi
     }
 }
 
-/// The MIS weight of connection `c` (edge `e` when s ≥ 1 and t ≥ 1), in
-/// O(1): the same value as [`weight`] for the strategy subsets of
-/// [`Strategies`], given subpaths that went through [`prepare`].
+/// The MIS weight of connection `c` by edge `e` (s ≥ 1, t ≥ 1) between
+/// y = x_{s−1} and z = x_s, in O(1): the same value as [`weight`] for the
+/// strategy subsets of [`Strategies`], given subpaths that went through
+/// [`prepare`].
 ///
 /// 1/w = 1 + E + L, with E the sum over strategies with fewer eye vertices
 /// and L over those with fewer light vertices. E = a_{t−1}·(valid(t−1) +
@@ -276,16 +277,6 @@ pub fn prepare(path: &mut [Vertex], endpoint_hittable: bool, heuristic: Heuristi
 /// connection changes (z_{t−1} generated from y, z_{t−2} generated through
 /// z_{t−1}) and S the stored sum of z_{t−2}; L likewise on the light side.
 /// Path and light tracing keep only the first term of one side.
-pub fn weight_fast(d: &Densities, est: &Estimator, c: &Connection, e: Option<&Edge>) -> f64 {
-    match est.heuristic {
-        Heuristic::Balance => weight_fast_in::<false>(d, est, c, e),
-        Heuristic::Power => weight_fast_in::<true>(d, est, c, e),
-    }
-}
-
-/// [`weight_fast`] for a connection by edge `e` (s ≥ 1, t ≥ 1) between
-/// y = x_{s−1} and z = x_s, which the caller has at hand: the same value
-/// with the vertices read directly.
 #[inline]
 pub fn weight_edge(
     d: &Densities,
@@ -295,162 +286,164 @@ pub fn weight_edge(
     z: &Vertex,
     e: &Edge,
 ) -> f64 {
-    match est.heuristic {
-        Heuristic::Balance => weight_edge_in::<false>(d, est, c, y, z, e),
-        Heuristic::Power => weight_edge_in::<true>(d, est, c, y, z, e),
-    }
-}
-
-/// [`weight_edge`] for one heuristic (`POWER`: β = 2, else β = 1).
-#[inline(always)]
-fn weight_edge_in<const POWER: bool>(
-    d: &Densities,
-    est: &Estimator,
-    c: &Connection,
-    y: &Vertex,
-    z: &Vertex,
-    e: &Edge,
-) -> f64 {
     let (s, t) = (c.s, c.t);
-    let all = est.strategies == Strategies::Bdpt;
-    let p = |x: f64| {
-        let x = remap0(x);
-        if POWER {
-            x * x
-        } else {
-            x
-        }
-    };
-    // As in `weight_fast_in`, each side as a fraction with one division.
-    let (mut en, mut ed) = (0.0, 1.0);
-    if est.strategies.allows(s + 1, t - 1) {
-        let pl = p(e.y_pdf * e.to_z);
-        ed = p(z.pdf_fwd);
-        if t == 1 {
-            if d.group.intersectable_shape().is_some() {
-                en = pl;
-            }
-        } else {
-            let zp = &c.eye[t - 2];
-            let d2 = p(zp.pdf_fwd);
-            let v = if zp.delta { 0.0 } else { d2 };
-            en = if all {
-                ed *= d2;
-                pl * (v + p(e.z_pdf_rev * z.g_rev) * zp.mis_sum)
-            } else if zp.delta {
-                0.0
-            } else {
-                pl
-            };
-        }
-    }
-    let (mut ln, mut ld) = (0.0, 1.0);
-    if est.strategies.allows(s - 1, t + 1) {
-        let pe = p(e.z_pdf * e.to_y);
-        ld = p(y.pdf_fwd);
-        if s == 1 {
-            if d.light_hittable(y) {
-                ln = pe;
-            }
-        } else {
-            let yp = &c.light[s - 2];
-            let d2 = p(yp.pdf_fwd);
-            let v = if yp.delta { 0.0 } else { d2 };
-            ln = if all {
-                ld *= d2;
-                pe * (v + p(e.y_pdf_rev * y.g_rev) * yp.mis_sum)
-            } else if yp.delta {
-                0.0
-            } else {
-                pe
-            };
-        }
-    }
-    let w = ed * ld / (ed * ld + en * ld + ln * ed);
-    if w.is_finite() {
-        w
-    } else {
-        1.0 / (1.0 + en / ed + ln / ld)
-    }
-}
-
-/// [`weight_fast`] for one heuristic (`POWER`: β = 2, else β = 1).
-#[inline(always)]
-fn weight_fast_in<const POWER: bool>(
-    d: &Densities,
-    est: &Estimator,
-    c: &Connection,
-    e: Option<&Edge>,
-) -> f64 {
-    let (s, t) = (c.s, c.t);
-    let all = est.strategies == Strategies::Bdpt;
-    // Each side's sum as a fraction num/den, so that the weight costs one
-    // division: side = (n₁/d₁)·(v + (n₂/d₂)·S) = n₁(v d₂ + n₂ S)/(d₁ d₂).
-    let p = |x: f64| {
-        let x = remap0(x);
-        if POWER {
-            x * x
-        } else {
-            x
-        }
-    };
-    let (mut en, mut ed) = (0.0, 1.0);
-    // Eye side: strategy (s + 1, t − 1) and, for bdpt, those below it.
-    if t >= 1 && est.strategies.allows(s + 1, t - 1) {
-        let z = c.x(s);
-        let pl = match e {
-            None => d.light_origin(z),
-            Some(e) => e.y_pdf * e.to_z,
-        };
-        let valid = if t == 1 {
+    let eye = est.strategies.allows(s + 1, t - 1).then(|| Side {
+        pdf: e.y_pdf * e.to_z,
+        end: z,
+        prev: (t >= 2).then(|| &c.eye[t - 2]),
+        valid: if t == 1 {
             d.group.intersectable_shape().is_some()
         } else {
-            !c.x(s + 1).delta
-        };
-        (en, ed) = (if valid { p(pl) } else { 0.0 }, p(z.pdf_fwd));
-        if all && t >= 2 {
-            let zp = c.x(s + 1);
-            let pl_next = match e {
-                None => d.pdf_dir(z, Role::LightEnd, z.wo, z.wo, TransportMode::Importance),
-                Some(e) => e.z_pdf_rev,
-            } * z.g_rev;
-            let d2 = p(zp.pdf_fwd);
-            en = p(pl) * (if valid { d2 } else { 0.0 } + p(pl_next) * zp.mis_sum);
-            ed *= d2;
-        }
-    }
-    let (mut ln, mut ld) = (0.0, 1.0);
-    // Light side: strategy (s − 1, t + 1) and, for bdpt, those below it.
-    if s >= 1 && est.strategies.allows(s - 1, t + 1) {
-        let y = c.x(s - 1);
-        let pe = match e {
-            None => d.sensor_origin(y),
-            Some(e) => e.z_pdf * e.to_y,
-        };
-        let valid = if s == 1 {
+            !c.eye[t - 2].delta
+        },
+    });
+    let light = est.strategies.allows(s - 1, t + 1).then(|| Side {
+        pdf: e.z_pdf * e.to_y,
+        end: y,
+        prev: (s >= 2).then(|| &c.light[s - 2]),
+        valid: if s == 1 {
             d.light_hittable(y)
         } else {
-            // y_{s−1} is the path's last vertex when t = 0.
-            let y_delta = t == 0 && d.group.delta_direction();
-            !c.x(s - 2).delta && !y_delta
-        };
-        (ln, ld) = (if valid { p(pe) } else { 0.0 }, p(y.pdf_fwd));
-        if all && s >= 2 {
-            let yp = c.x(s - 2);
-            let pe_next = match e {
-                None => d.pdf_dir(y, Role::SensorEnd, y.wo, y.wo, TransportMode::Radiance),
-                Some(e) => e.y_pdf_rev,
-            } * y.g_rev;
-            let d2 = p(yp.pdf_fwd);
-            ln = p(pe) * (if valid { d2 } else { 0.0 } + p(pe_next) * yp.mis_sum);
-            ld *= d2;
+            !c.light[s - 2].delta
+        },
+    });
+    combine(
+        est,
+        eye.map(|side| (side, || e.z_pdf_rev * z.g_rev)),
+        light.map(|side| (side, || e.y_pdf_rev * y.g_rev)),
+    )
+}
+
+/// The MIS weight of a connection without an edge: the eye subpath found
+/// an emitter (s = 0) or the light subpath the sensor (t = 0). The same
+/// recursion as [`weight_edge`] on the one side there is, with the
+/// endpoint densities of the vertex that was hit.
+pub fn weight_hit(d: &Densities, est: &Estimator, c: &Connection) -> f64 {
+    let (s, t) = (c.s, c.t);
+    debug_assert!(s == 0 || t == 0);
+    let eye = (t >= 1 && est.strategies.allows(s + 1, t - 1)).then(|| {
+        let z = c.x(s);
+        Side {
+            pdf: d.light_origin(z),
+            end: z,
+            prev: (t >= 2).then(|| c.x(s + 1)),
+            valid: if t == 1 {
+                d.group.intersectable_shape().is_some()
+            } else {
+                !c.x(s + 1).delta
+            },
         }
+    });
+    let light = (s >= 1 && est.strategies.allows(s - 1, t + 1)).then(|| {
+        let y = c.x(s - 1);
+        // y_{s−1} is the path's last vertex when t = 0.
+        let y_delta = t == 0 && d.group.delta_direction();
+        Side {
+            pdf: d.sensor_origin(y),
+            end: y,
+            prev: (s >= 2).then(|| c.x(s - 2)),
+            valid: if s == 1 {
+                d.light_hittable(y)
+            } else {
+                !c.x(s - 2).delta && !y_delta
+            },
+        }
+    });
+    combine(
+        est,
+        eye.map(|side| {
+            let z = side.end;
+            let next = move || {
+                d.pdf_dir(z, Role::LightEnd, z.wo, z.wo, TransportMode::Importance) * z.g_rev
+            };
+            (side, next)
+        }),
+        light.map(|side| {
+            let y = side.end;
+            let next = move || {
+                d.pdf_dir(y, Role::SensorEnd, y.wo, y.wo, TransportMode::Radiance) * y.g_rev
+            };
+            (side, next)
+        }),
+    )
+}
+
+/// One side of a connection in the recursive weight: the side's end
+/// vertex (z = x_s for the eye side, y = x_{s−1} for the light side), the
+/// density `pdf` of that vertex when generated from the other side, its
+/// predecessor on its own subpath, and whether the strategy that takes the
+/// end vertex away from this side is valid.
+struct Side<'a> {
+    pdf: f64,
+    end: &'a Vertex,
+    prev: Option<&'a Vertex>,
+    valid: bool,
+}
+
+/// 1/w = 1 + E + L from the two sides, each with the density of its
+/// predecessor generated through its end vertex (area measure, computed
+/// only if needed). Each side's sum is a fraction num/den, so that the
+/// weight costs one division: side = (n₁/d₁)·(v + (n₂/d₂)·S) = n₁(v d₂ +
+/// n₂ S)/(d₁ d₂). Bdpt keeps the stored sum S of the predecessor; path and
+/// light tracing only the first term.
+#[inline(always)]
+fn combine(
+    est: &Estimator,
+    eye: Option<(Side, impl FnOnce() -> f64)>,
+    light: Option<(Side, impl FnOnce() -> f64)>,
+) -> f64 {
+    match est.heuristic {
+        Heuristic::Balance => combine_in::<false>(est, eye, light),
+        Heuristic::Power => combine_in::<true>(est, eye, light),
     }
+}
+
+/// [`combine`] for one heuristic (`POWER`: β = 2, else β = 1).
+#[inline(always)]
+fn combine_in<const POWER: bool>(
+    est: &Estimator,
+    eye: Option<(Side, impl FnOnce() -> f64)>,
+    light: Option<(Side, impl FnOnce() -> f64)>,
+) -> f64 {
+    let all = est.strategies == Strategies::Bdpt;
+    let (en, ed) = fraction::<POWER>(all, eye);
+    let (ln, ld) = fraction::<POWER>(all, light);
     let w = ed * ld / (ed * ld + en * ld + ln * ed);
     if w.is_finite() {
         w
     } else {
         // The products over- or underflowed: divide side by side.
         1.0 / (1.0 + en / ed + ln / ld)
+    }
+}
+
+/// One side's num/den of [`combine`]; (0, 1) for a side without strategies.
+#[inline(always)]
+fn fraction<const POWER: bool>(
+    all: bool,
+    side: Option<(Side, impl FnOnce() -> f64)>,
+) -> (f64, f64) {
+    let p = |x: f64| {
+        let x = remap0(x);
+        if POWER {
+            x * x
+        } else {
+            x
+        }
+    };
+    let Some((side, next)) = side else {
+        return (0.0, 1.0);
+    };
+    let first = p(side.pdf);
+    let den = p(side.end.pdf_fwd);
+    match side.prev {
+        Some(prev) if all => {
+            let d2 = p(prev.pdf_fwd);
+            (
+                first * (if side.valid { d2 } else { 0.0 } + p(next()) * prev.mis_sum),
+                den * d2,
+            )
+        }
+        _ => (if side.valid { first } else { 0.0 }, den),
     }
 }
