@@ -12,6 +12,9 @@
 //!   shadow falls beside the reflector.
 //! - (2, 0) again from the uniform environment, with the camera off the
 //!   origin, tilted and rolled.
+//! - (3, 0) from a point and a spot light beside the view, whose reflected
+//!   radiance varies 5× over the image: against (1, 2) alone, pixel by
+//!   pixel (z with both errors).
 //!
 //! In radiance mode every pixel reads that radiance; in irradiance mode
 //! the radiance times the exact film integral of the pixel. Every pixel:
@@ -150,8 +153,13 @@ fn exact_irradiance() -> Vec<f64> {
 
 /// Per pixel (value, σ) of strategy (s, 0) alone.
 fn strategy_alone(scene: &Scene, s: usize, seed: u64, spp: u64) -> Vec<(f64, f64)> {
+    strategy(scene, (s, 0), seed, spp)
+}
+
+/// Per pixel (value, σ) of strategy `st` alone.
+fn strategy(scene: &Scene, st: (usize, usize), seed: u64, spp: u64) -> Vec<(f64, f64)> {
     let mut settings = Settings::fixed(Strategies::Bdpt, seed, spp);
-    settings.estimator.only = Some((s, 0));
+    settings.estimator.only = Some(st);
     let r = run(scene, &settings, &mut |_, _| {});
     let g = &r.groups[0];
     assert!(g.unreachable.is_none());
@@ -165,19 +173,25 @@ fn strategy_alone(scene: &Scene, s: usize, seed: u64, spp: u64) -> Vec<(f64, f64
 /// sum over the image within 4σ and `rel / 4` of the exact sum (a bias
 /// common to all pixels shows there first).
 fn check_exact(what: &str, px: &[(f64, f64)], exact: impl Fn(usize) -> f64, rel: f64) {
+    check(what, px, |k| (exact(k), 0.0), rel);
+}
+
+/// [`check_exact`] against a reference with its own standard error: every
+/// z is (v − r)/sqrt(σ² + σ_r²).
+fn check(what: &str, px: &[(f64, f64)], reference: impl Fn(usize) -> (f64, f64), rel: f64) {
     let mut z2 = 0.0;
     let mut worst: f64 = 0.0;
     let mut sig: f64 = 0.0;
     let (mut sum, mut sum_exact, mut var) = (0.0, 0.0, 0.0);
     for (i, &(v, e)) in px.iter().enumerate() {
-        let x = exact(i);
+        let (x, ex) = reference(i);
         sum += v;
         sum_exact += x;
-        var += e * e;
-        let z = (v - x) / e;
+        var += e * e + ex * ex;
+        let z = (v - x) / (e * e + ex * ex).sqrt();
         assert!(
             e > 0.0 && z.abs() <= 4.0 && (v - x).abs() <= rel * x.abs(),
-            "{what}[{i}] = {v} ± {e}, exact {x} (z = {z:.2})"
+            "{what}[{i}] = {v} ± {e}, reference {x} ± {ex} (z = {z:.2})"
         );
         z2 += z * z;
         worst = worst.max((v / x - 1.0).abs());
@@ -185,7 +199,7 @@ fn check_exact(what: &str, px: &[(f64, f64)], exact: impl Fn(usize) -> f64, rel:
     }
     let z2 = z2 / px.len() as f64;
     println!(
-        "{what}: mean z² = {z2:.2}, max |rel| = {worst:.4}, max σ/exact = {sig:.4} over {} pixels",
+        "{what}: mean z² = {z2:.2}, max |rel| = {worst:.4}, max σ/reference = {sig:.4} over {} pixels",
         px.len()
     );
     assert!(z2 < 2.0, "{what}: mean z² = {z2}");
@@ -193,7 +207,7 @@ fn check_exact(what: &str, px: &[(f64, f64)], exact: impl Fn(usize) -> f64, rel:
     println!("{what}: image sum {sum} vs {sum_exact} (z = {z:.2})");
     assert!(
         z.abs() <= 4.0 && (sum - sum_exact).abs() <= 0.25 * rel * sum_exact,
-        "{what}: image sum {sum} ± {}, exact {sum_exact} (z = {z:.2})",
+        "{what}: image sum {sum} ± {}, reference {sum_exact} (z = {z:.2})",
         var.sqrt()
     );
 }
@@ -244,4 +258,49 @@ fn reflected_lens_hits_alone_give_the_film_irradiance() {
 fn environment_lens_hits_alone_give_the_film_irradiance() {
     let px = strategy_alone(&environment_scene("irradiance"), 2, 51, SPP);
     check_exact("(2,0) environment irradiance", &px, |k| exact()[k], 0.1);
+}
+
+/// The reflector lit by a delta-position light (`light`: its JSON) at
+/// (0, 0.9, 1): between the lens and the reflector, above the view (from
+/// every lens point its direction maps off the film, so no light reaches
+/// the lens unreflected), and no shadow of the lens falls on the reflector.
+fn delta_light_scene(light: &str) -> Scene {
+    let scene = format!(
+        r#"{{ "materials": {{ "grey": {{ "type": "diffuse", "reflectance": {RHO} }} }},
+        "shapes": [ {{ "name": "wall", "type": "rectangle", {PLANE}, "material": "grey" }} ],
+        "lights": [ {light} ] }}"#
+    );
+    load_texts(&scene, "delta light", &camera("radiance", AXIAL), "cam").expect("loads")
+}
+
+/// (3, 0) alone, a point or spot light's light reflected onto the lens,
+/// against (1, 2) alone, next-event estimation from the eye side (checked
+/// against exact values in the analytic cases), pixel by pixel: the
+/// reflected radiance varies over the reflector as cos θ/d² (and the
+/// spot's falloff), so a wrong lens-hit density or pixel would show.
+fn delta_light_lens_hits_agree(light: &str, seed: u64) {
+    let scene = delta_light_scene(light);
+    let hits = strategy_alone(&scene, 3, seed, 1 << 19);
+    let nee = strategy(&scene, (1, 2), seed + 1, 1 << 15);
+    check(&format!("(3,0) vs (1,2), {light}"), &hits, |k| nee[k], 0.15);
+}
+
+/// A point light: see [`delta_light_lens_hits_agree`].
+#[test]
+fn point_light_lens_hits_agree_with_next_event() {
+    delta_light_lens_hits_agree(
+        r#"{ "type": "point", "position": [0, 0.9, 1.0], "intensity": 1.0 }"#,
+        61,
+    );
+}
+
+/// A spot light aimed at the reflector: the view spans 27°–53° off its
+/// axis, across its falloff (37.5°–50°) and its cutoff, so the image shows
+/// the cone's edge: see [`delta_light_lens_hits_agree`].
+#[test]
+fn spot_light_lens_hits_agree_with_next_event() {
+    delta_light_lens_hits_agree(
+        r#"{ "type": "spot", "position": [0, 0.9, 1.0], "direction": [0, -0.9, 0.5], "intensity": 1.0, "half_angle_deg": 50 }"#,
+        71,
+    );
 }
