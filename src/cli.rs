@@ -390,11 +390,19 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             FormatArg::Table => output::write_table(w, &src, &settings, &result, &rows),
         }
     };
-    // The terminal: written as it goes (a camera's table can be millions
-    // of lines); a closed pipe is the reader's choice, not an error.
-    let print = |f: FormatArg| {
+    // Standard output: written as it goes (a camera's table can be
+    // millions of lines). A closed pipe is the reader's choice (`| head`);
+    // any other failure (a full disk behind a redirection) is an error,
+    // not an output that looks complete.
+    let print = |f: FormatArg| -> Result<(), Failure> {
         let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-        let _ = render(f, &mut out).and_then(|()| out.flush());
+        match render(f, &mut out).and_then(|()| out.flush()) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
+                code: 1,
+                message: format!("cannot write to standard output: {e}"),
+            }),
+            _ => Ok(()),
+        }
     };
     match &a.output {
         Some(path) => {
@@ -406,12 +414,12 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
                 }
             })?;
             if !a.quiet {
-                print(FormatArg::Table);
+                print(FormatArg::Table)?;
             }
         }
         None => {
             if !a.quiet || a.format.is_some() {
-                print(a.format.unwrap_or(FormatArg::Table));
+                print(a.format.unwrap_or(FormatArg::Table))?;
             }
         }
     }

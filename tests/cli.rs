@@ -106,6 +106,31 @@ fn unwritable_output_is_an_error() {
     assert!(!path.exists() && !radsense::run::output::partial_path(&path).exists());
 }
 
+/// Standard output that cannot be written (a full disk behind a
+/// redirection: Linux's /dev/full) is an error, not a silently truncated
+/// table; a reader closing the pipe early is not.
+#[cfg(target_os = "linux")]
+#[test]
+fn unwritable_standard_output_is_an_error() {
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full");
+    let Ok(full) = full else {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_radsense"))
+        .args(["run", "--spp", "8"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(full)
+        .output()
+        .expect("runs");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("cannot write to standard output"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
 #[test]
 fn csv_output_has_a_header_and_one_row_per_bin() {
     let o = radsense(&["run", "--spp", "32", "--format", "csv"]);
