@@ -193,18 +193,81 @@ fn run_unit(
     }
 }
 
-/// Run the units of one round. The units of one (group, replicate) run in
-/// unit order in one task that adds each unit's sums into that
-/// replicate's row of the tally, so the result does not depend on the
-/// thread count, and memory stays at the tally plus one row per thread
-/// (collecting every unit's sums first would hold a round's worth of
-/// images: gigabytes for a megapixel camera).
+/// A round's per-unit sums are collected and then merged when they fit in
+/// this many values (16 MiB); larger rounds (cameras: a unit's sums are an
+/// image) run per replicate.
+const COLLECT_LIMIT: usize = 1 << 21;
+
+/// Run the units of one round and add their sums into the tallies. For
+/// every replicate, its units' sums are added to its row in unit order
+/// whichever way the round runs, so the result does not depend on the way
+/// or on the thread count.
+///
+/// Small rounds run unit by unit in parallel (fine-grained tasks keep both
+/// threads busy to the end of the round) and are merged afterwards. Large
+/// ones run as one task per (group, replicate) that adds each unit into
+/// that replicate's row as it goes: memory stays at the tally plus one row
+/// per thread (collecting every unit first would hold a round's worth of
+/// images, gigabytes for a megapixel camera).
 fn run_round(
     scene: &Scene,
     settings: &Settings,
     plan: &[Unit],
     groups: &mut [GroupResult],
 ) -> Counters {
+    let size: usize = plan
+        .iter()
+        .map(|u| scene.sensors[u.group as usize].bins() as usize)
+        .sum();
+    let counters = if size <= COLLECT_LIMIT {
+        run_by_unit(scene, settings, plan, groups)
+    } else {
+        run_by_replicate(scene, settings, plan, groups)
+    };
+    for u in plan {
+        groups[u.group as usize].tally.count(u.replicate(), u.count);
+    }
+    let mut total = Counters::default();
+    for c in &counters {
+        total.add(c);
+    }
+    total
+}
+
+/// [`run_round`] unit by unit, merged in plan (= unit) order.
+fn run_by_unit(
+    scene: &Scene,
+    settings: &Settings,
+    plan: &[Unit],
+    groups: &mut [GroupResult],
+) -> Vec<Counters> {
+    let results: Vec<(Vec<f64>, Counters)> = plan
+        .par_iter()
+        .map_init(Scratch::default, |scratch, &u| {
+            let (mut sums, mut counters) = (Vec::new(), Counters::default());
+            run_unit(scene, settings, u, scratch, &mut sums, &mut counters);
+            (sums, counters)
+        })
+        .collect();
+    plan.iter()
+        .zip(results)
+        .map(|(u, (sums, counters))| {
+            let row = groups[u.group as usize].tally.row_mut(u.replicate());
+            for (a, b) in row.iter_mut().zip(&sums) {
+                *a += *b;
+            }
+            counters
+        })
+        .collect()
+}
+
+/// [`run_round`] as one task per (group, replicate).
+fn run_by_replicate(
+    scene: &Scene,
+    settings: &Settings,
+    plan: &[Unit],
+    groups: &mut [GroupResult],
+) -> Vec<Counters> {
     let mut chains: Vec<Vec<Unit>> = vec![Vec::new(); groups.len() * REPLICATES];
     for u in plan {
         chains[u.group as usize * REPLICATES + u.replicate()].push(*u);
@@ -219,7 +282,7 @@ fn run_round(
             }
         }
     }
-    let counters: Vec<Counters> = tasks
+    tasks
         .into_par_iter()
         .map_init(
             || (Scratch::default(), Vec::new()),
@@ -234,15 +297,7 @@ fn run_round(
                 counters
             },
         )
-        .collect();
-    for u in plan {
-        groups[u.group as usize].tally.count(u.replicate(), u.count);
-    }
-    let mut total = Counters::default();
-    for c in &counters {
-        total.add(c);
-    }
-    total
+        .collect()
 }
 
 /// Whether every measurement of a group meets the error target.
@@ -376,5 +431,63 @@ pub fn run(
         paths,
         time_s: start.elapsed().as_secs_f64(),
         partial_reach: reach::partial(scene, &settings.estimator),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimator::Strategies;
+    use std::path::Path;
+
+    /// The two ways of running a round give bit-identical tallies and
+    /// counts (each replicate's row receives its units in unit order).
+    #[test]
+    fn rounds_by_unit_and_by_replicate_agree_bit_for_bit() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let scene = crate::cli::load_files(
+            &root.join("scenes/default.json"),
+            &root.join("sensors/default.json"),
+        )
+        .expect("default scene");
+        let settings = Settings::fixed(Strategies::Bdpt, 3, 200);
+        let fresh = || -> Vec<GroupResult> {
+            scene
+                .sensors
+                .iter()
+                .map(|g| GroupResult {
+                    tally: Tally::new(g.bins() as usize),
+                    unreachable: None,
+                })
+                .collect()
+        };
+        // Two rounds of 64 units per group, as the run loop plans them.
+        let (mut a, mut b) = (fresh(), fresh());
+        for round in 0..2u64 {
+            let mut plan = Vec::new();
+            for (gi, g) in scene.sensors.iter().enumerate() {
+                let per = unit_iterations(g.bins(), Some(200)).min(3);
+                for k in 0..64 {
+                    let first = (round * 64 + k) * per;
+                    plan.push(Unit {
+                        group: gi as u32,
+                        index: first / per,
+                        first,
+                        count: per,
+                        per_unit: per,
+                    });
+                }
+            }
+            let ca = run_by_unit(&scene, &settings, &plan, &mut a);
+            let cb = run_by_replicate(&scene, &settings, &plan, &mut b);
+            let total = |c: &[Counters]| c.iter().map(|c| c.rays).sum::<u64>();
+            assert_eq!(total(&ca), total(&cb));
+            assert!(total(&ca) > 0);
+        }
+        for (ga, gb) in a.iter().zip(&b) {
+            let bits = |t: &Tally| t.sums.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ga.tally), bits(&gb.tally));
+            assert!(ga.tally.sums.iter().any(|&x| x != 0.0));
+        }
     }
 }

@@ -55,6 +55,11 @@ impl Tally {
         self.counts[r] += n;
     }
 
+    /// The per-bin sums of replicate `r`.
+    pub fn row_mut(&mut self, r: usize) -> &mut [f64] {
+        &mut self.sums[r * self.bins..(r + 1) * self.bins]
+    }
+
     /// The per-bin sums of each replicate, one mutable row per replicate
     /// (so that the replicates can be filled in parallel).
     pub fn rows_mut(&mut self) -> std::slice::ChunksMut<'_, f64> {
