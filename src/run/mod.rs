@@ -234,6 +234,15 @@ fn run_round(
     total
 }
 
+/// Add a unit's per-bin sums into its replicate's row: the one place the
+/// tally's sums grow, so both ways of running a round add alike.
+#[inline]
+fn add_unit(row: &mut [f64], sums: &[f64]) {
+    for (a, b) in row.iter_mut().zip(sums) {
+        *a += *b;
+    }
+}
+
 /// [`run_round`] unit by unit, merged in plan (= unit) order.
 fn run_by_unit(
     scene: &Scene,
@@ -252,10 +261,7 @@ fn run_by_unit(
     plan.iter()
         .zip(results)
         .map(|(u, (sums, counters))| {
-            let row = groups[u.group as usize].tally.row_mut(u.replicate());
-            for (a, b) in row.iter_mut().zip(&sums) {
-                *a += *b;
-            }
+            add_unit(groups[u.group as usize].tally.row_mut(u.replicate()), &sums);
             counters
         })
         .collect()
@@ -290,9 +296,7 @@ fn run_by_replicate(
                 let mut counters = Counters::default();
                 for u in units {
                     run_unit(scene, settings, u, scratch, sums, &mut counters);
-                    for (a, b) in row.iter_mut().zip(sums.iter()) {
-                        *a += *b;
-                    }
+                    add_unit(row, sums);
                 }
                 counters
             },
