@@ -79,9 +79,9 @@ impl Ggx {
         let t2 = vh.cross(t1);
         // A uniform point on the projected disk, warped to the visible half.
         let r = u[0].sqrt();
-        let phi = 2.0 * PI * u[1];
-        let p1 = r * phi.cos();
-        let mut p2 = r * phi.sin();
+        let (sin, cos) = crate::math::trig::sin_cos_turns(u[1]);
+        let p1 = r * cos;
+        let mut p2 = r * sin;
         let s = 0.5 * (1.0 + vh.z);
         p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
         let nh = p1 * t1 + p2 * t2 + (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt() * vh;

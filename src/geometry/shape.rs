@@ -4,8 +4,10 @@
 //! ray intersection lives in `intersect.rs` because it needs per-primitive
 //! precomputation and the self-intersection rules of the scene.
 
-use glam::DVec3;
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use crate::math::trig::sin_cos_turns;
+use crate::math::warp::concentric_disk;
+use glam::{DVec2, DVec3};
+use std::f64::consts::PI;
 
 /// A surface primitive in world coordinates (metres).
 ///
@@ -65,22 +67,6 @@ pub(crate) fn triangle_normal(p: &[DVec3; 3]) -> DVec3 {
     (p[1] - p[0]).cross(p[2] - p[0]).normalize()
 }
 
-/// Shirley–Chiu concentric map of `[0,1)²` onto the unit disk; it keeps
-/// strata compact, which matters for stratified sensors.
-fn concentric_disk(u: [f64; 2]) -> (f64, f64) {
-    let a = 2.0 * u[0] - 1.0;
-    let b = 2.0 * u[1] - 1.0;
-    if a == 0.0 && b == 0.0 {
-        return (0.0, 0.0);
-    }
-    let (r, phi) = if a.abs() > b.abs() {
-        (a, FRAC_PI_4 * (b / a))
-    } else {
-        (b, FRAC_PI_2 - FRAC_PI_4 * (a / b))
-    };
-    (r * phi.cos(), r * phi.sin())
-}
-
 impl Shape {
     /// Surface area (m²), one side.
     pub fn area(&self) -> f64 {
@@ -108,8 +94,8 @@ impl Shape {
                 let z = 1.0 - 2.0 * u[0];
                 // (1−z)(1+z) = 4u0(1−u0) avoids the cancellation of 1 − z² at the poles.
                 let s = (4.0 * u[0] * (1.0 - u[0])).max(0.0).sqrt();
-                let phi = TAU * u[1];
-                let n = DVec3::new(s * phi.cos(), s * phi.sin(), z);
+                let (sin, cos) = sin_cos_turns(u[1]);
+                let n = DVec3::new(s * cos, s * sin, z);
                 (center + radius * n, n)
             }
             Shape::Triangle { p } => {
@@ -138,7 +124,9 @@ impl Shape {
                 normal,
                 radius,
             } => {
-                let (x, y) = concentric_disk(u);
+                // Shirley–Chiu: it keeps strata compact, which matters for
+                // stratified sensors.
+                let DVec2 { x, y } = concentric_disk(u);
                 let (e1, e2) = normal.any_orthonormal_pair();
                 center + radius * (x * e1 + y * e2)
             }

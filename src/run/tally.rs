@@ -37,19 +37,8 @@ impl Tally {
         }
     }
 
-    /// Add a unit's sums (`n` iterations of replicate `r`).
-    pub fn add(&mut self, r: usize, n: u64, sums: &[f64]) {
-        self.count(r, n);
-        for (a, b) in self.sums[r * self.bins..(r + 1) * self.bins]
-            .iter_mut()
-            .zip(sums)
-        {
-            *a += *b;
-        }
-    }
-
-    /// Count `n` more iterations of replicate `r`, whose sums were added
-    /// to its row ([`Tally::rows_mut`]) directly.
+    /// Count `n` more iterations of replicate `r`, whose sums the run adds
+    /// to its row ([`Tally::row_mut`], [`Tally::rows_mut`]).
     pub fn count(&mut self, r: usize, n: u64) {
         self.n += n;
         self.counts[r] += n;
@@ -122,7 +111,8 @@ mod tests {
             .map(|r| 1.0 + (r as f64 * 0.37).sin())
             .collect();
         for (r, m) in means.iter().enumerate() {
-            t.add(r, 10, &[m * 10.0]);
+            t.row_mut(r)[0] += m * 10.0;
+            t.count(r, 10);
         }
         let mbar = means.iter().sum::<f64>() / REPLICATES as f64;
         let s2 = means.iter().map(|m| (m - mbar).powi(2)).sum::<f64>() / (REPLICATES as f64 - 1.0);
