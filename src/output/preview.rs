@@ -195,25 +195,17 @@ pub fn write_previews(
             .map_err(|e| format!("{}: {e}", t.path.display()))?;
         files.push((t.path.clone(), png));
     }
-    // All temporaries first, then all renames: every preview or none.
-    let tmp = |p: &Path| super::file::partial_path(p);
-    let clean = |n: usize| {
-        for (p, _) in &files[..n] {
-            let _ = std::fs::remove_file(tmp(p));
-        }
-    };
-    for (k, (p, bytes)) in files.iter().enumerate() {
-        if let Err(e) = std::fs::write(tmp(p), bytes) {
-            clean(k + 1);
-            return Err(format!(
-                "--preview: {}: cannot write image: {e}",
-                p.display()
-            ));
-        }
+    // All temporaries first, then all renames: every preview or none
+    // (a failed temporary removes the ones before it when they drop).
+    let mut staged = Vec::new();
+    for (p, bytes) in &files {
+        let s = super::file::stage(p, bytes)
+            .map_err(|e| format!("--preview: {}: cannot write image: {e}", p.display()))?;
+        staged.push(s);
     }
-    for (k, (p, _)) in files.iter().enumerate() {
-        if let Err(e) = std::fs::rename(tmp(p), p) {
-            clean(files.len());
+    for (k, s) in staged.into_iter().enumerate() {
+        let p = &files[k].0;
+        if let Err(e) = s.commit() {
             for (q, _) in &files[..k] {
                 let _ = std::fs::remove_file(q);
             }

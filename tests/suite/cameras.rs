@@ -307,8 +307,8 @@ fn run_default_room(path: &std::path::Path, sensors: &str, args: &[&str]) -> std
         .expect("runs")
 }
 
-/// A camera whose `image` goes to a directory that does not exist: exit
-/// code 1 naming the file, and neither the image nor its temporary left.
+/// A camera whose `image` goes to a directory that does not exist: found
+/// before the run (exit code 2) naming the file, and nothing left.
 #[test]
 fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
     let dir = std::env::temp_dir().join(format!("radsense-exr-fail-{}", std::process::id()));
@@ -321,13 +321,13 @@ fn a_failed_exr_write_names_the_file_and_leaves_nothing() {
         &["--spp", "2", "--quiet"],
     );
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("missing/cam.exr") && err.contains("cannot write image"),
+        err.contains("missing/cam.exr") && err.contains("cannot write the image of camera"),
         "{err}"
     );
     let img = dir.join("missing/cam.exr");
-    assert!(!img.exists() && !radsense::output::partial_path(&img).exists());
+    assert!(!img.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -376,7 +376,7 @@ fn cli_writes_the_exr_image() {
         .from_file(dir.join("sub/img/cam.exr"))
         .expect("reads the image");
     // Written through a temporary file that is gone once it is in place.
-    assert!(!radsense::output::partial_path(&dir.join("sub/img/cam.exr")).exists());
+    assert!(crate::support::run::temporaries(&dir.join("sub/img")).is_empty());
     let px = &img.layer_data.channel_data.pixels;
     for k in [0usize, 1000, 256 * 128 + 128, 256 * 256 - 1] {
         let (y, e) = px[k];

@@ -79,11 +79,11 @@ fn json_output_follows_the_contract() {
         err > 0.0 && (value - 0.6277684).abs() < 5.0 * err,
         "{value} ± {err}"
     );
-    assert!(!radsense::output::partial_path(&path).exists());
+    assert!(crate::support::run::temporaries(path.parent().expect("dir")).is_empty());
 }
 
-/// An output that cannot be written is an error naming the file (exit 1),
-/// and no partial file is left behind.
+/// An output that cannot be written is an error naming the file, found
+/// before the run (exit 2), and nothing is left behind.
 #[test]
 fn unwritable_output_is_an_error() {
     let dir = tmp("no-such-dir");
@@ -97,13 +97,14 @@ fn unwritable_output_is_an_error() {
         "-o",
         path.to_str().expect("utf-8"),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    // Found before the run (bad options, exit 2), not after the work.
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     let err = text(&o.stderr);
     assert!(
-        err.contains("out.json") && err.contains("cannot write output"),
+        err.contains("out.json") && err.contains("cannot write -o there"),
         "{err}"
     );
-    assert!(!path.exists() && !radsense::output::partial_path(&path).exists());
+    assert!(!path.exists());
 }
 
 /// Standard output that cannot be written (a full disk behind a

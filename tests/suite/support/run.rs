@@ -1,0 +1,146 @@
+//! Running the binary from tests: fresh directories, a time limit, and
+//! the checks every robustness case shares (exit 0 with finite output, or
+//! exit 2 with one line naming the file; never a temporary left behind).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A fresh, empty directory per call (tests run in parallel).
+pub fn fresh_dir(tag: &str) -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("radsense-{tag}-{}-{k}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("tmp dir");
+    dir
+}
+
+/// The binary with `args`, run in the repository root.
+pub fn command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_radsense"));
+    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Runs `args`, killed after `limit`; `None` if it had to be killed.
+pub fn run_limited(args: &[&str], limit: Duration) -> Option<(Output, Duration)> {
+    let start = Instant::now();
+    let mut child = command(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    // Read the pipes on threads so a large output cannot block the child.
+    let mut out = child.stdout.take().expect("stdout");
+    let mut err = child.stderr.take().expect("stderr");
+    let t_out = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut out, &mut v)
+            .map(|_| v)
+            .unwrap_or_default()
+    });
+    let t_err = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut err, &mut v)
+            .map(|_| v)
+            .unwrap_or_default()
+    });
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            let elapsed = start.elapsed();
+            let stdout = t_out.join().unwrap_or_default();
+            let stderr = t_err.join().unwrap_or_default();
+            return Some((
+                Output {
+                    status,
+                    stdout,
+                    stderr,
+                },
+                elapsed,
+            ));
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The temporaries of radsense's atomic writes left in `dir`.
+pub fn temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.contains(".radsense-"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// What a run must end in: exit 0 with a CSV whose numbers are all finite
+/// (empty only for a row that is not `ok`), or exit 2 with exactly one
+/// line on standard error that names one of `files`. `Err` says why not.
+pub fn clean_outcome(o: &Output, files: &[&str]) -> Result<(), String> {
+    let err = text(&o.stderr);
+    match o.status.code() {
+        Some(0) => {
+            let out = text(&o.stdout);
+            let mut lines = out.lines();
+            if lines.next() != Some("sensor,bin,value,std_error,unit,samples,status") {
+                return Err(format!("exit 0 without the CSV header:\n{out}"));
+            }
+            let mut rows = 0;
+            for line in lines {
+                rows += 1;
+                let f: Vec<&str> = line.rsplitn(6, ',').collect();
+                // rsplitn: status, samples, unit, std_error, value, sensor+bin
+                if f.len() < 6 {
+                    return Err(format!("short row {line:?}"));
+                }
+                let (status, sigma, value) = (f[0], f[3], f[4]);
+                for x in [value, sigma] {
+                    if x.is_empty() {
+                        if status == "ok" {
+                            return Err(format!("an ok row with an empty field: {line:?}"));
+                        }
+                        continue;
+                    }
+                    match x.parse::<f64>() {
+                        Ok(v) if v.is_finite() => {}
+                        _ => return Err(format!("non-finite number in {line:?}")),
+                    }
+                }
+            }
+            if rows == 0 {
+                return Err("exit 0 without any measurement".into());
+            }
+            Ok(())
+        }
+        Some(2) => {
+            let lines: Vec<&str> = err
+                .lines()
+                .filter(|l| !l.contains(": warning: ") && !l.contains(": note: "))
+                .collect();
+            if lines.len() != 1 || !lines[0].starts_with("radsense: error: ") {
+                return Err(format!("exit 2 without exactly one error line:\n{err}"));
+            }
+            if !files.iter().any(|f| lines[0].contains(f)) {
+                return Err(format!("the error names none of {files:?}: {}", lines[0]));
+            }
+            Ok(())
+        }
+        other => Err(format!(
+            "exit {other:?} (a panic is 101, an abort 134):\n{err}"
+        )),
+    }
+}
