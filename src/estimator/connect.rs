@@ -111,7 +111,7 @@ impl Ctx<'_> {
 
     /// Whether a subpath vertex can be an end of the connecting edge.
     #[inline]
-    fn connectible(&self, v: &Vertex) -> bool {
+    pub(super) fn connectible(&self, v: &Vertex) -> bool {
         !v.delta && !v.is_infinite() && !matches!(v.kind, Kind::Light(_))
     }
 

@@ -110,6 +110,10 @@ pub struct Counters {
     pub nonfinite: u64,
     /// Subpaths cut at the safety length cap.
     pub truncated: u64,
+    /// Subpaths ended after [`walk::MAX_LOSSLESS_BOUNCES`] lossless
+    /// specular bounces in a row (light trapped by total internal
+    /// reflection).
+    pub trapped: u64,
 }
 
 impl Counters {
@@ -118,6 +122,7 @@ impl Counters {
         self.rays += o.rays;
         self.nonfinite += o.nonfinite;
         self.truncated += o.truncated;
+        self.trapped += o.trapped;
     }
 }
 
@@ -126,6 +131,8 @@ impl Counters {
 pub struct Scratch {
     eye: Vec<Vertex>,
     light: Vec<Vertex>,
+    /// The s ≥ 2 whose light vertex y_{s−1} can end a connecting edge.
+    light_ends: Vec<usize>,
 }
 
 /// An estimator at work on a scene: traces pairs of subpaths.
@@ -159,7 +166,11 @@ impl Tracer<'_> {
             bin,
         };
         let max_vertices = est.max_depth.map_or(usize::MAX, |d| d as usize + 2);
-        let Scratch { eye, light } = scratch;
+        let Scratch {
+            eye,
+            light,
+            light_ends,
+        } = scratch;
         eye.clear();
         light.clear();
 
@@ -210,6 +221,14 @@ impl Tracer<'_> {
             dens: &dens,
             group: g,
         };
+        // Only vertices that can end an edge are joined (`Ctx::connect`
+        // returns nothing for the others before it reads a random number):
+        // a subpath trapped in glass is nearly all specular vertices, and
+        // BDPT then costs its two walks plus the joins that can be made,
+        // not the product of the two lengths (docs/theory.md §9, "Trapped
+        // light").
+        light_ends.clear();
+        light_ends.extend((2..=light.len()).filter(|&s| ctx.connectible(&light[s - 1])));
         for t in 1..=eye.len() {
             // s = 0: the eye subpath itself found an emitter.
             if est.evaluates(0, t) {
@@ -217,8 +236,11 @@ impl Tracer<'_> {
                     emit(b, v, counters);
                 }
             }
-            let s_max = light.len().max(1);
-            for s in 1..=s_max {
+            if t >= 2 && !ctx.connectible(&eye[t - 1]) {
+                continue;
+            }
+            let ends = std::iter::once(1).chain(light_ends.iter().copied());
+            for s in ends {
                 if !est.evaluates(s, t) {
                     continue;
                 }

@@ -14,6 +14,17 @@ use crate::scene::Scene;
 /// (reflectance 1 in a closed room); such paths are counted as truncated.
 pub const SAFETY_MAX_VERTICES: usize = 1 << 16;
 
+/// Most lossless specular bounces in a row a subpath may make: bounces
+/// with no random choice and weight 1 (total internal reflection, a
+/// mirror of reflectance 1). Light trapped so in a closed dielectric
+/// never escapes and is never absorbed; its specular vertices cannot be
+/// connected, so such a walk costs time (and BDPT the product of two such
+/// lengths) without adding anything unless it meets an emitter or a
+/// sensor. Past this many the subpath ends and is counted
+/// (`Counters::trapped`, a note): the bounded-cost rule of docs/theory.md
+/// §9, "Trapped light".
+pub const MAX_LOSSLESS_BOUNCES: u32 = 1 << 14;
+
 /// Extend `path` (which holds the endpoint) by a random walk: radiance
 /// mode from a sensor (`Side::Eye`), importance mode from a light. Vertices are
 /// pushed until the walk escapes, is absorbed, is ended by Russian roulette
@@ -40,6 +51,7 @@ pub fn walk(
         Side::Light => TransportMode::Importance,
     };
     let limit = max_vertices.min(SAFETY_MAX_VERTICES);
+    let mut lossless = 0u32;
     while path.len() < limit {
         counters.rays += 1;
         let Some(hit) = scene.geometry.intersect(&ray, from) else {
@@ -114,6 +126,17 @@ pub fn walk(
         let r = bs.f * cos_i / bs.pdf;
         if !r.is_finite() || r <= 0.0 {
             return;
+        }
+        // A deterministic lossless bounce (docs/theory.md §9, "Trapped
+        // light"): no choice was made (probability 1) and nothing was lost.
+        if bs.delta && bs.pdf >= 1.0 && (r - 1.0).abs() <= 1e-9 {
+            lossless += 1;
+            if lossless > MAX_LOSSLESS_BOUNCES {
+                counters.trapped += 1;
+                return;
+            }
+        } else {
+            lossless = 0;
         }
         // Reverse density at the previous vertex (pbrt 3rd ed. §16.3.1).
         let mut pdf_rev = bs.pdf_rev;

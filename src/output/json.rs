@@ -80,7 +80,7 @@ impl Serialize for Measurements<'_> {
                 unit: r.unit,
                 samples: r.samples,
                 status: r.status(),
-                reason: r.unreachable,
+                reason: r.reason(),
             })?;
         }
         seq.end()
@@ -121,7 +121,7 @@ pub fn write_json(
         paths: result.paths,
         rays: result.counters.rays,
         nonfinite_samples: result.counters.nonfinite,
-        truncated_paths: result.counters.truncated,
+        truncated_paths: result.counters.truncated + result.counters.trapped,
         notes: notes(settings, result),
         measurements: Measurements(rows),
     };

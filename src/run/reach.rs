@@ -199,16 +199,19 @@ pub fn partial(scene: &Scene, est: &Estimator) -> Vec<String> {
                 .to_string(),
         );
     }
-    // t ≤ 1: a point sensor can be neither hit (t = 0) nor connected to
-    // from a specular vertex (t = 1 joins at a non-delta light vertex).
-    let point_sensor = scene
+    // t ≤ 1: a sensor that cannot be hit (a point sensor, a patch with
+    // its own rectangle, a lens not in the scene) is reached neither by
+    // t = 0 nor from a specular vertex (t = 1 joins at a non-delta light
+    // vertex).
+    let unhittable = scene
         .sensors
         .iter()
-        .any(|g| matches!(g.kind, SensorKind::Probe(_) | SensorKind::Meter(_)));
-    if est.strategies == Strategies::Light && point_sensor {
+        .any(|g| g.intersectable_shape().is_none());
+    if est.strategies == Strategies::Light && unhittable {
         notes.push(
-            "light tracing cannot sample light that reaches a probe or meter directly from a mirror or \
-             smooth glass: such light is missing from those estimates; use --estimator bdpt or path"
+            "light tracing cannot sample light that reaches a probe, meter, own-rectangle patch or camera \
+             (lens not in the scene) directly from a mirror or smooth glass: such light is missing from \
+             those estimates; use --estimator bdpt or path"
                 .to_string(),
         );
     }
