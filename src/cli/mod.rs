@@ -7,6 +7,7 @@
 //! - [`bench`]: `radsense bench`, throughput and efficiency.
 
 mod bench;
+mod outputs;
 mod run;
 mod validate;
 
@@ -71,14 +72,63 @@ fn check_positive(name: &str, v: Option<f64>) -> Result<(), Failure> {
     }
 }
 
-/// The worker pool of `--threads` (all cores without it).
+/// Worker threads per available core that `--threads` may ask for: more
+/// only cost memory and start-up time.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// A value parser for an unsigned option: a negative number gets "must be
+/// ≥ 0" rather than clap's "unexpected argument".
+fn unsigned<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    if let Some(rest) = s.trim().strip_prefix('-') {
+        if rest.parse::<f64>().is_ok() {
+            return Err(format!("must be ≥ 0, got {s}"));
+        }
+    }
+    s.trim()
+        .parse::<T>()
+        .map_err(|_| format!("expected a whole number ≥ 0, got {s:?}"))
+}
+
+/// A value parser for a byte count: a whole number with an optional
+/// suffix K, M, G or T (powers of 1024; `KiB`, `GB` and the like are read
+/// the same way).
+fn bytes_arg(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let digits = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+    let (num, suffix) = t.split_at(digits);
+    let bad = || format!("expected a number of bytes such as 4000000000 or 8G, got {s:?}");
+    let n: u64 = num.parse().map_err(|_| bad())?;
+    let shift = match suffix
+        .trim()
+        .to_ascii_uppercase()
+        .trim_end_matches(['B', 'I'])
+    {
+        "" => 0,
+        "K" => 10,
+        "M" => 20,
+        "G" => 30,
+        "T" => 40,
+        _ => return Err(bad()),
+    };
+    n.checked_mul(1u64 << shift).ok_or_else(bad)
+}
+
+/// The worker pool of `--threads` (all cores without it), at most
+/// [`THREADS_PER_CORE`] per available core (with a note when capped).
 fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         if t == 0 {
             return Err(usage("--threads: expected at least 1".into()));
         }
-        b = b.num_threads(t);
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let cap = cores * THREADS_PER_CORE;
+        if t > cap {
+            eprintln!(
+                "radsense: note: --threads {t} capped at {cap} ({THREADS_PER_CORE} per available core, {cores} cores)"
+            );
+        }
+        b = b.num_threads(t.min(cap));
     }
     b.build().map_err(|e| Failure {
         code: 1,

@@ -1,7 +1,7 @@
 //! `radsense run`: read the settings, load the scene, run, write the
 //! outputs (the measurement vector, camera images, previews).
 
-use super::{check_positive, pool, usage, Failure, Stdout};
+use super::{bytes_arg, check_positive, outputs, pool, unsigned, usage, Failure, Stdout};
 use crate::estimator::{Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::output::{self, preview, Sources};
@@ -49,16 +49,16 @@ pub(super) struct RunArgs {
     #[arg(long)]
     sensors: Option<PathBuf>,
     /// Iterations per sensor group (one eye subpath per bin each).
-    #[arg(long, conflicts_with_all = ["time", "rel_error"])]
+    #[arg(long, conflicts_with_all = ["time", "rel_error"], allow_negative_numbers = true, value_parser = unsigned::<u64>)]
     spp: Option<u64>,
     /// Time budget in seconds (may be combined with --rel-error).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     time: Option<f64>,
     /// Stop when every measurement's relative standard error is at most this.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rel_error: Option<f64>,
     /// With --rel-error: a standard error at most this (in the measurement's unit) also counts as converged.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     abs_error: f64,
     /// Estimator: all BDPT strategies, or the path- or light-tracing subset.
     #[arg(long, value_enum, default_value = "bdpt")]
@@ -73,14 +73,17 @@ pub(super) struct RunArgs {
     #[arg(long, value_name = "S,T")]
     strategy: Option<String>,
     /// Maximum bounces (scattering vertices); truncation biases results low.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = unsigned::<u32>)]
     max_depth: Option<u32>,
     /// Random seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = unsigned::<u64>)]
     seed: u64,
-    /// Worker threads (results do not depend on it).
-    #[arg(long)]
+    /// Worker threads (results do not depend on it); at most 4 per core.
+    #[arg(long, allow_negative_numbers = true, value_parser = unsigned::<usize>)]
     threads: Option<usize>,
+    /// Refuse a run whose estimated memory exceeds this many bytes (suffix K, M, G or T: powers of 1024); default: the memory available.
+    #[arg(long, value_name = "BYTES", value_parser = bytes_arg)]
+    max_memory: Option<u64>,
     /// Write the measurement vector to this file.
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -314,7 +317,17 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .map(|p| preview::plan(&loaded.scene, p))
         .transpose()
         .map_err(usage)?;
+    let base = a.sensors.as_deref().and_then(Path::parent);
+    outputs::check(
+        a.output.as_deref(),
+        &loaded.scene,
+        base.unwrap_or(Path::new("")),
+        previews.as_deref(),
+    )?;
     let pool = pool(a.threads)?;
+    crate::run::memory::check(&loaded.scene, pool.current_num_threads(), a.max_memory)
+        .map_err(usage)?;
+    crate::run::interrupt::install();
     let show_progress = !a.quiet && std::io::stderr().is_terminal();
     let result = pool.install(|| run_with_progress(&loaded.scene, &settings, show_progress));
     write_outputs(&a, &loaded, &settings, &result, previews.as_deref())

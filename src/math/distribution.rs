@@ -10,12 +10,22 @@ pub struct Discrete {
 
 impl Discrete {
     /// From non-negative weights; all-zero or empty weights give `None`.
+    ///
+    /// The weights are divided by the largest before they are summed, so
+    /// that weights near f64::MAX (lights of huge power) do not overflow
+    /// the total; a non-finite or negative weight gives `None`.
     pub fn new(weights: &[f64]) -> Option<Self> {
-        let total: f64 = weights.iter().sum();
-        if weights.is_empty() || !total.is_finite() || total <= 0.0 {
+        let max = weights.iter().copied().fold(0.0, f64::max);
+        if weights.iter().any(|w| !w.is_finite() || *w < 0.0) || max <= 0.0 {
             return None;
         }
-        let pmf: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let raw: f64 = weights.iter().sum();
+        let pmf: Vec<f64> = if raw.is_finite() {
+            weights.iter().map(|w| w / raw).collect()
+        } else {
+            let total: f64 = weights.iter().map(|w| w / max).sum();
+            weights.iter().map(|w| (w / max) / total).collect()
+        };
         let mut acc = 0.0;
         let mut cdf: Vec<f64> = pmf
             .iter()
@@ -77,5 +87,8 @@ mod tests {
         assert!((d.pmf(2) - 0.75).abs() < 1e-15);
         assert_eq!(d.pmf(1), 0.0);
         assert!(Discrete::new(&[0.0]).is_none());
+        // Weights whose sum overflows f64 still give the right split.
+        let d = Discrete::new(&[f64::MAX, f64::MAX / 3.0]).expect("weights");
+        assert!((d.pmf(0) - 0.75).abs() < 1e-15 && (d.pmf(1) - 0.25).abs() < 1e-15);
     }
 }

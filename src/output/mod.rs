@@ -11,7 +11,7 @@ pub mod preview;
 mod table;
 
 pub use csv::write_csv;
-pub use file::{partial_path, write_atomically, write_atomically_with};
+pub use file::{check_writable, same_file, write_atomically, write_atomically_with};
 pub use json::{settings_json, write_json};
 pub use table::write_table;
 
@@ -35,16 +35,41 @@ pub struct Row<'a> {
     pub samples: u64,
     /// Why the estimator cannot reach the measurement, if so.
     pub unreachable: Option<&'static str>,
+    /// Why the error bar is missing although the measurement is reachable
+    /// (too few replicates, an overflow), if so.
+    pub unconverged: Option<&'static str>,
 }
 
 impl Row<'_> {
-    /// The row's `status`: `unreachable` or `ok`.
+    /// The row's `status`: `unreachable`, `unconverged` (no trustworthy
+    /// error bar: `std_error` is null) or `ok`.
     pub fn status(&self) -> &'static str {
         if self.unreachable.is_some() {
             "unreachable"
+        } else if self.unconverged.is_some() {
+            "unconverged"
         } else {
             "ok"
         }
+    }
+
+    /// The row's `reason`, if its status is not `ok`.
+    pub fn reason(&self) -> Option<&'static str> {
+        self.unreachable.or(self.unconverged)
+    }
+}
+
+/// Why a reachable measurement has no error bar: fewer than two filled
+/// replicates (a time budget that allowed one unit of work), or a value
+/// or σ that is not finite (sums beyond f64's range). Never `ok` with a
+/// null `std_error` (docs/formats.md, "The measurement vector").
+fn no_error_bar(t: &crate::run::tally::Tally, value: f64, sigma: f64) -> Option<&'static str> {
+    if t.replicates_filled() < 2 {
+        Some("fewer than two replicates have samples: no error estimate (give more time or --spp)")
+    } else if !(value.is_finite() && sigma.is_finite()) {
+        Some("the sums overflowed f64: the value and its error are not representable")
+    } else {
+        None
     }
 }
 
@@ -54,14 +79,19 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
     for (g, r) in scene.sensors.iter().zip(&result.groups) {
         for b in 0..g.bins() as usize {
             let reachable = r.unreachable.is_none();
+            let (value, sigma) = (r.tally.mean(b), r.tally.std_error(b));
+            let unconverged = reachable
+                .then(|| no_error_bar(&r.tally, value, sigma))
+                .flatten();
             out.push(Row {
                 sensor: &g.name,
                 bin: b as u32,
-                value: reachable.then(|| r.tally.mean(b)),
-                std_error: reachable.then(|| r.tally.std_error(b)),
+                value: (reachable && value.is_finite()).then_some(value),
+                std_error: (reachable && unconverged.is_none()).then_some(sigma),
                 unit: g.unit.symbol(),
                 samples: r.tally.n,
                 unreachable: r.unreachable,
+                unconverged,
             });
         }
     }
@@ -95,6 +125,13 @@ pub fn notes(settings: &Settings, result: &RunResult) -> Vec<String> {
             "{} subpaths reached the safety cap of {} vertices (a scene that never absorbs light?): biased low",
             result.counters.truncated,
             crate::estimator::walk::SAFETY_MAX_VERTICES
+        ));
+    }
+    if result.counters.trapped > 0 {
+        n.push(format!(
+            "{} subpaths ended after {} lossless specular bounces in a row (light trapped by total internal reflection): what they would still have carried is missing, biased low if it could reach an emitter or a sensor",
+            result.counters.trapped,
+            crate::estimator::walk::MAX_LOSSLESS_BOUNCES
         ));
     }
     for r in result.groups.iter() {

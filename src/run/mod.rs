@@ -7,16 +7,18 @@
 //! merged in unit order. So the output is bit-identical for any thread
 //! count, and for any stopping rule that ends at the same iteration count.
 
+pub mod execute;
+pub mod interrupt;
+pub mod memory;
 pub mod plan;
 pub mod reach;
 pub mod tally;
 
-use crate::estimator::{Counters, Estimator, Heuristic, Scratch, Strategies, Tracer};
-use crate::math::sampler::{Sampler, SamplerKind};
+use crate::estimator::{Counters, Estimator, Heuristic, Strategies};
+use crate::math::sampler::SamplerKind;
 use crate::scene::Scene;
-use plan::{plan_round, unit_iterations, Unit, MAX_ROUND_UNITS};
-use rayon::prelude::*;
-use std::time::Instant;
+use plan::{plan_round, unit_iterations, MAX_ROUND_UNITS};
+use std::time::{Duration, Instant};
 use tally::{Tally, REPLICATES};
 
 /// When to stop.
@@ -95,167 +97,46 @@ pub struct RunResult {
     pub partial_reach: Vec<String>,
 }
 
-/// Trace one unit, leaving the per-bin sums of its iteration totals
-/// (divided by the bin count) in `sums`, which it resizes and overwrites.
-fn run_unit(
-    scene: &Scene,
-    settings: &Settings,
-    unit: Unit,
-    scratch: &mut Scratch,
-    sums: &mut Vec<f64>,
-    counters: &mut Counters,
-) {
-    let g = &scene.sensors[unit.group as usize];
-    let bins = g.bins() as usize;
-    let inv_bins = 1.0 / bins as f64;
-    sums.clear();
-    sums.resize(bins, 0.0);
-    let replicate = unit.replicate() as u64;
-    let base = unit.replicate_offset();
-    let tracer = Tracer {
-        scene,
-        est: &settings.estimator,
-    };
-    for it in unit.first..unit.first + unit.count {
-        let k = base + (it - unit.first);
-        for b in 0..bins as u32 {
-            let mut sampler = Sampler::for_pair(
-                settings.sampler,
-                settings.seed,
-                unit.group,
-                it,
-                b,
-                replicate,
-                k,
-            );
-            tracer.trace_pair(
-                unit.group,
-                b,
-                &mut sampler,
-                scratch,
-                counters,
-                &mut |bin, v| {
-                    sums[bin as usize] += v;
-                },
-            );
+/// Whether a group's next unit runs even when the budget is spent: its
+/// first unit (every group gets a result), and for groups of several
+/// iterations per unit the units until every replicate has one. A run
+/// stopped after that has done `n` iterations in full units of
+/// `per_unit`, so `--spp n` cuts its work into the same units and gives
+/// the same values, bit for bit (`plan::unit_iterations`).
+fn must_run(t: &Tally, per_unit: u64) -> bool {
+    t.n == 0 || (per_unit > 1 && t.n < per_unit * REPLICATES as u64)
+}
+
+/// The time budget: the wall time per pair measured so far (the first
+/// pieces are the pilot) predicts whether the next piece would end past
+/// the deadline.
+#[derive(Default)]
+struct Budget {
+    pairs: u64,
+    time: Duration,
+}
+
+impl Budget {
+    fn record(&mut self, pairs: u64, time: Duration) {
+        self.pairs += pairs;
+        self.time += time;
+    }
+
+    fn would_overrun(&self, piece: &execute::Piece, deadline: Option<Instant>) -> bool {
+        let Some(deadline) = deadline else {
+            return false;
+        };
+        let now = Instant::now();
+        if now >= deadline {
+            return true;
         }
-    }
-    // Every contribution is divided by the bin count: the group's
-    // densities are mixtures over its bins (sensor module doc).
-    for a in sums.iter_mut() {
-        *a *= inv_bins;
-    }
-}
-
-/// A round's per-unit sums are collected and then merged when they fit in
-/// this many values (16 MiB); larger rounds (cameras: a unit's sums are an
-/// image) run per replicate.
-const COLLECT_LIMIT: usize = 1 << 21;
-
-/// Run the units of one round and add their sums into the tallies. For
-/// every replicate, its units' sums are added to its row in unit order
-/// whichever way the round runs, so the result does not depend on the way
-/// or on the thread count.
-///
-/// Small rounds run unit by unit in parallel (fine-grained tasks keep both
-/// threads busy to the end of the round) and are merged afterwards. Large
-/// ones run as one task per (group, replicate) that adds each unit into
-/// that replicate's row as it goes: memory stays at the tally plus one row
-/// per thread (collecting every unit first would hold a round's worth of
-/// images, gigabytes for a megapixel camera).
-fn run_round(
-    scene: &Scene,
-    settings: &Settings,
-    plan: &[Unit],
-    groups: &mut [GroupResult],
-) -> Counters {
-    let size: usize = plan
-        .iter()
-        .map(|u| scene.sensors[u.group as usize].bins() as usize)
-        .sum();
-    let counters = if size <= COLLECT_LIMIT {
-        run_by_unit(scene, settings, plan, groups)
-    } else {
-        run_by_replicate(scene, settings, plan, groups)
-    };
-    for u in plan {
-        groups[u.group as usize].tally.count(u.replicate(), u.count);
-    }
-    let mut total = Counters::default();
-    for c in &counters {
-        total.add(c);
-    }
-    total
-}
-
-/// Add a unit's per-bin sums into its replicate's row: the one place the
-/// tally's sums grow, so both ways of running a round add alike.
-#[inline]
-fn add_unit(row: &mut [f64], sums: &[f64]) {
-    for (a, b) in row.iter_mut().zip(sums) {
-        *a += *b;
-    }
-}
-
-/// [`run_round`] unit by unit, merged in plan (= unit) order.
-fn run_by_unit(
-    scene: &Scene,
-    settings: &Settings,
-    plan: &[Unit],
-    groups: &mut [GroupResult],
-) -> Vec<Counters> {
-    let results: Vec<(Vec<f64>, Counters)> = plan
-        .par_iter()
-        .map_init(Scratch::default, |scratch, &u| {
-            let (mut sums, mut counters) = (Vec::new(), Counters::default());
-            run_unit(scene, settings, u, scratch, &mut sums, &mut counters);
-            (sums, counters)
-        })
-        .collect();
-    plan.iter()
-        .zip(results)
-        .map(|(u, (sums, counters))| {
-            add_unit(groups[u.group as usize].tally.row_mut(u.replicate()), &sums);
-            counters
-        })
-        .collect()
-}
-
-/// [`run_round`] as one task per (group, replicate).
-fn run_by_replicate(
-    scene: &Scene,
-    settings: &Settings,
-    plan: &[Unit],
-    groups: &mut [GroupResult],
-) -> Vec<Counters> {
-    let mut chains: Vec<Vec<Unit>> = vec![Vec::new(); groups.len() * REPLICATES];
-    for u in plan {
-        chains[u.group as usize * REPLICATES + u.replicate()].push(*u);
-    }
-    let mut tasks: Vec<(&mut [f64], Vec<Unit>)> = Vec::new();
-    let mut chains = chains.into_iter();
-    for g in groups.iter_mut() {
-        for row in g.tally.rows_mut() {
-            let units = chains.next().unwrap_or_default();
-            if !units.is_empty() {
-                tasks.push((row, units));
-            }
+        if self.pairs == 0 {
+            return false;
         }
+        let per_pair = self.time.as_secs_f64() / self.pairs as f64;
+        let predicted = Duration::from_secs_f64((per_pair * piece.pairs as f64).min(1e9));
+        now + predicted > deadline
     }
-    tasks
-        .into_par_iter()
-        .map_init(
-            || (Scratch::default(), Vec::new()),
-            |(scratch, sums), (row, units)| {
-                let mut counters = Counters::default();
-                for u in units {
-                    run_unit(scene, settings, u, scratch, sums, &mut counters);
-                    add_unit(row, sums);
-                }
-                counters
-            },
-        )
-        .collect()
 }
 
 /// Whether every measurement of a group meets the error target.
@@ -301,6 +182,9 @@ pub fn run(
         .iter()
         .map(|g| unit_iterations(g.bins(), target))
         .collect();
+    let deadline = stop.time.map(|t| start + Duration::from_secs_f64(t));
+    let mut budget = Budget::default();
+    let mut bufs = execute::Buffers::default();
     loop {
         let done: Vec<Option<u64>> = groups
             .iter()
@@ -311,13 +195,30 @@ pub fn run(
         if plan.is_empty() {
             break;
         }
-        let t0 = Instant::now();
-        counters.add(&run_round(scene, settings, &plan, &mut groups));
-        for u in &plan {
-            paths += u.count * scene.sensors[u.group as usize].bins() as u64;
+        let mut stopped = false;
+        for piece in execute::pieces(scene, &plan) {
+            let units = &plan[piece.start..piece.end];
+            let required = units
+                .iter()
+                .any(|u| must_run(&groups[u.group as usize].tally, u.per_unit));
+            if !required && (interrupt::requested() || budget.would_overrun(&piece, deadline)) {
+                stopped = true;
+                break;
+            }
+            let t0 = Instant::now();
+            let mut tallies: Vec<&mut Tally> = groups.iter_mut().map(|g| &mut g.tally).collect();
+            counters.add(&execute::run_piece(
+                scene,
+                settings,
+                &plan,
+                &piece,
+                &mut tallies,
+                &mut bufs,
+            ));
+            paths += piece.pairs;
+            budget.record(piece.pairs, t0.elapsed());
         }
         let elapsed = start.elapsed().as_secs_f64();
-        let round_time = t0.elapsed().as_secs_f64();
         for gi in 0..ngroups {
             if active[gi] {
                 let t = &groups[gi].tally;
@@ -344,20 +245,11 @@ pub fn run(
             _ => None,
         };
         progress(fraction, elapsed);
-        if !active.iter().any(|&a| a) {
+        if stopped || !active.iter().any(|&a| a) {
             break;
         }
-        if let Some(limit) = stop.time {
-            // Stop when the next (twice as large) round would overrun.
-            let next_time = round_time
-                * if round_units < MAX_ROUND_UNITS {
-                    2.0
-                } else {
-                    1.0
-                };
-            if elapsed + next_time > limit {
-                break;
-            }
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            break;
         }
         // Round sizes grow by a fixed rule, not by timing, so the error
         // rule is checked at the same iteration counts on every machine.
@@ -376,52 +268,42 @@ pub fn run(
 mod tests {
     use super::*;
     use crate::estimator::Strategies;
+    use plan::Unit;
     use std::path::Path;
 
-    /// The two ways of running a round give bit-identical tallies and
-    /// counts (each replicate's row receives its units in unit order).
+    /// A large unit traced tile by tile in parallel gives the sums of the
+    /// same unit traced by one thread, bit for bit (a 320 × 240 camera:
+    /// 76 800 pairs, 19 tiles).
     #[test]
-    fn rounds_by_unit_and_by_replicate_agree_bit_for_bit() {
+    fn tiled_units_equal_sequential_units_bit_for_bit() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let scene = crate::scene::load_files(
-            &root.join("scenes/default.json"),
-            &root.join("sensors/default.json"),
-        )
-        .expect("default scene");
-        let settings = Settings::fixed(Strategies::Bdpt, 3, 200);
-        let fresh = || -> Vec<GroupResult> {
-            scene
-                .sensors
-                .iter()
-                .map(|g| GroupResult {
-                    tally: Tally::new(g.bins() as usize),
-                    unreachable: None,
-                })
-                .collect()
+        let scene_text = std::fs::read_to_string(root.join("scenes/default.json")).expect("scene");
+        let sensors = r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, -0.9, 1.0],
+            "look_at": [0, 0.5, 0.8], "up": [0, 0, 1], "fov_deg": 80, "resolution": [320, 240] } ] }"#;
+        let scene =
+            crate::scene::load_texts(&scene_text, "default", sensors, "cam").expect("scene");
+        let settings = Settings::fixed(Strategies::Bdpt, 3, 64);
+        let unit = Unit {
+            group: 0,
+            index: 33,
+            first: 33,
+            count: 1,
+            per_unit: 1,
         };
-        // Two rounds of 64 units per group, planned as the run loop plans
-        // them (units of at most 3 iterations, so that 64 units span every
-        // replicate twice).
-        let (mut a, mut b) = (fresh(), fresh());
-        let per: Vec<u64> = scene
-            .sensors
-            .iter()
-            .map(|g| unit_iterations(g.bins(), Some(200)).min(3))
-            .collect();
-        for round in 0..2u64 {
-            let done: Vec<Option<u64>> = per.iter().map(|p| Some(round * 64 * p)).collect();
-            let plan = plan_round(&done, &per, 64, None);
-            assert_eq!(plan.len(), 64 * per.len());
-            let ca = run_by_unit(&scene, &settings, &plan, &mut a);
-            let cb = run_by_replicate(&scene, &settings, &plan, &mut b);
-            let total = |c: &[Counters]| c.iter().map(|c| c.rays).sum::<u64>();
-            assert_eq!(total(&ca), total(&cb));
-            assert!(total(&ca) > 0);
-        }
-        for (ga, gb) in a.iter().zip(&b) {
-            let bits = |t: &Tally| t.sums.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&ga.tally), bits(&gb.tally));
-            assert!(ga.tally.sums.iter().any(|&x| x != 0.0));
-        }
+        assert!(unit.count * u64::from(scene.sensors[0].bins()) >= execute::BIG_PAIRS);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut ca = Counters::default();
+        let mut scratch = crate::estimator::Scratch::default();
+        execute::run_unit(&scene, &settings, unit, &mut scratch, &mut a, &mut ca);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("pool");
+        let cb = pool
+            .install(|| execute::run_unit_tiled(&scene, &settings, unit, &mut b, &mut Vec::new()));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b));
+        assert!(a.iter().filter(|&&x| x != 0.0).count() > 1000);
+        assert_eq!((ca.rays, ca.nonfinite), (cb.rays, cb.nonfinite));
     }
 }

@@ -56,34 +56,38 @@ impl Unit {
 /// Plan one round: for every group `g` with `done[g] = Some(n)` (n
 /// iterations done; `None`: the group has stopped), `round_units` units of
 /// `per_unit[g]` iterations from iteration n on, or fewer up to `target`
-/// iterations. Units come group by group, in iteration order.
+/// iterations. Units are dealt round-robin over the groups (the k-th unit
+/// of every group, then the (k+1)-th), each group's in iteration order, so
+/// that a round stopped early has served every group alike.
 pub fn plan_round(
     done: &[Option<u64>],
     per_unit: &[u64],
     round_units: u64,
     target: Option<u64>,
 ) -> Vec<Unit> {
+    let mut next: Vec<Option<u64>> = done.to_vec();
     let mut plan = Vec::new();
-    for (gi, (done, &per)) in done.iter().zip(per_unit).enumerate() {
-        let Some(mut next) = *done else {
-            continue;
-        };
-        for _ in 0..round_units {
+    for _ in 0..round_units {
+        for (gi, (slot, &per)) in next.iter_mut().zip(per_unit).enumerate() {
+            let Some(n) = *slot else {
+                continue;
+            };
             let count = match target {
-                Some(n) => per.min(n.saturating_sub(next)),
+                Some(t) => per.min(t.saturating_sub(n)),
                 None => per,
             };
             if count == 0 {
-                break;
+                *slot = None;
+                continue;
             }
             plan.push(Unit {
                 group: gi as u32,
-                index: next / per,
-                first: next,
+                index: n / per,
+                first: n,
                 count,
                 per_unit: per,
             });
-            next += count;
+            *slot = Some(n + count);
         }
     }
     plan

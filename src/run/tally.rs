@@ -84,18 +84,33 @@ impl Tally {
         }
         let n = self.n as f64;
         let m = self.mean(i);
-        let mut acc = 0.0;
-        for r in 0..REPLICATES {
+        // The weighted deviations w·d are scaled by the largest before
+        // they are squared, so that values up to f64's range give a
+        // finite σ (squaring them raw overflows from about 1e154).
+        let dev = |r: usize| {
             let c = self.counts[r];
-            if c == 0 {
-                continue;
-            }
             let w = c as f64 / n;
-            let d = self.sums[r * self.bins + i] / c as f64 - m;
-            acc += w * w * d * d;
+            w * (self.sums[r * self.bins + i] / c as f64 - m)
+        };
+        let filled_rows = || (0..REPLICATES).filter(|&r| self.counts[r] > 0);
+        let scale = filled_rows().map(|r| dev(r).abs()).fold(0.0, f64::max);
+        if !(scale > 0.0 && scale.is_finite()) {
+            return if scale == 0.0 { 0.0 } else { f64::NAN };
         }
         let f = filled as f64;
-        (acc * f / (f - 1.0)).sqrt()
+        if scale < 1e150 {
+            // The squares cannot overflow: the plain sum (the same bits as
+            // ever).
+            let mut acc = 0.0;
+            for r in filled_rows() {
+                let w = self.counts[r] as f64 / n;
+                let d = self.sums[r * self.bins + i] / self.counts[r] as f64 - m;
+                acc += w * w * d * d;
+            }
+            return (acc * f / (f - 1.0)).sqrt();
+        }
+        let acc: f64 = filled_rows().map(|r| (dev(r) / scale).powi(2)).sum();
+        scale * (acc * f / (f - 1.0)).sqrt()
     }
 }
 
@@ -117,5 +132,23 @@ mod tests {
         let s2 = means.iter().map(|m| (m - mbar).powi(2)).sum::<f64>() / (REPLICATES as f64 - 1.0);
         assert!((t.mean(0) - mbar).abs() < 1e-12);
         assert!((t.std_error(0) - (s2 / REPLICATES as f64).sqrt()).abs() < 1e-12);
+    }
+
+    /// Values near f64's range give a finite σ: the deviations are scaled
+    /// before they are squared (raw squares overflow from about 1e154).
+    #[test]
+    fn huge_values_give_a_finite_error() {
+        let mut small = Tally::new(1);
+        let mut huge = Tally::new(1);
+        for r in 0..REPLICATES {
+            let v = 1.0 + (r as f64 * 0.37).sin();
+            small.row_mut(r)[0] += v;
+            small.count(r, 1);
+            huge.row_mut(r)[0] += v * 1e300;
+            huge.count(r, 1);
+        }
+        let (a, b) = (small.std_error(0), huge.std_error(0));
+        assert!(b.is_finite() && a > 0.0);
+        assert!((b / 1e300 - a).abs() <= 1e-12 * a, "{a} vs {b}");
     }
 }
