@@ -120,6 +120,33 @@ impl fmt::Debug for Geometry {
     }
 }
 
+/// The primitives the BVH holds: every primitive but the exact copies of
+/// an earlier triangle of the same owner (a mesh listing one triangle many
+/// times). Copies coincide with their first: a ray meets them at the same
+/// point, and a ray leaving one skips the others (a coincident plane of
+/// the same owner), so the first answers for all. Without this, obvhs's
+/// PLOC build is quadratic on identical boxes (its nearest-neighbour ties
+/// merge one pair per pass) and every ray through the stack would test
+/// every copy.
+fn representatives(prims: &[Prim]) -> Vec<u32> {
+    let mut seen: std::collections::HashSet<(u32, [u64; 9])> = std::collections::HashSet::new();
+    (0..prims.len() as u32)
+        .filter(|&i| {
+            let p = &prims[i as usize];
+            match p.shape {
+                Shape::Triangle { p: v } => {
+                    let key = [
+                        v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z,
+                    ]
+                    .map(f64::to_bits);
+                    seen.insert((p.owner, key))
+                }
+                _ => true,
+            }
+        })
+        .collect()
+}
+
 impl Geometry {
     /// Builds the BVH over `prims` (any number, including none).
     pub fn new(prims: Vec<Prim>) -> Geometry {
@@ -137,10 +164,11 @@ impl Geometry {
         let (bvh, slots) = if prims.is_empty() {
             (None, Vec::new())
         } else {
-            let aabbs: Vec<Aabb> = prims
+            let reps = representatives(&prims);
+            let aabbs: Vec<Aabb> = reps
                 .iter()
-                .map(|p| {
-                    let (lo, hi) = p.shape.bounds();
+                .map(|&i| {
+                    let (lo, hi) = prims[i as usize].shape.bounds();
                     frame.aabb(lo, hi)
                 })
                 .collect();
@@ -152,7 +180,8 @@ impl Geometry {
             let slots = bvh
                 .primitive_indices
                 .iter()
-                .map(|&i| {
+                .map(|&k| {
+                    let i = reps[k as usize];
                     let prim = &prims[i as usize];
                     Slot {
                         surf: Prepared::new(&prim.shape),

@@ -58,12 +58,20 @@ pub(crate) fn parse_thin_lens(obj: &Obj<'_, '_>, scene: &SceneDesc) -> Result<Th
             u32::MAX
         )));
     }
+    if let Some(why) =
+        super::limits::bins_problem(u64::from(resolution[0]) * u64::from(resolution[1]))
+    {
+        return Err(res_node.err(format!("too many pixels for this machine: {why}")));
+    }
     let aperture_radius = match obj.get("aperture_radius") {
-        Some(a) => a.non_negative("aperture radius")?,
+        Some(a) => match a.non_negative("aperture radius")? {
+            0.0 => 0.0,
+            _ => a.length()?,
+        },
         None => 0.0,
     };
     let focus_distance = match obj.get("focus_distance") {
-        Some(z) => z.positive()?,
+        Some(z) => z.length()?,
         None if aperture_radius > 0.0 => {
             return Err(obj.err_at(
                 "focus_distance",
@@ -133,7 +141,7 @@ pub(crate) fn parse_thin_lens(obj: &Obj<'_, '_>, scene: &SceneDesc) -> Result<Th
             ));
         }
         let f_node = obj.req("focal_length")?;
-        let f = f_node.positive()?;
+        let f = f_node.length()?;
         if f >= focus_distance {
             return Err(f_node.err(format!(
                 "focal_length {f} m must be below focus_distance {focus_distance} m (the film distance f·z_f/(z_f − f) must be positive)"
@@ -154,7 +162,7 @@ pub(crate) fn parse_thin_lens(obj: &Obj<'_, '_>, scene: &SceneDesc) -> Result<Th
             return Err(size_node.err(format!("expected {what}")));
         }
         desc.focal_length = Some(f);
-        desc.film_size = Some([items[0].positive()?, items[1].positive()?]);
+        desc.film_size = Some([items[0].length()?, items[1].length()?]);
     } else if let Some((_, cam)) = &from {
         if let Some(n) = obj.get("focal_length") {
             return Err(n.err(

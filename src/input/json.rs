@@ -3,14 +3,13 @@
 //! Every [`Node`] knows its JSON path (`shapes[2].radius`) without building
 //! a string until an error needs it, so every message can name its field.
 
-use std::collections::HashSet;
-use std::fmt;
-
 use glam::DVec3;
-use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde_json::{Map, Value};
 
+use super::dupkeys::{first_duplicate, OwnedSeg};
 use super::error::InputError;
+use super::limits::{length_problem, MAX_LENGTH, MAX_RADIOMETRIC};
+use super::literals::{self, literal};
 
 /// Result of reading input.
 pub(crate) type Result<T> = std::result::Result<T, InputError>;
@@ -42,9 +41,22 @@ pub(crate) struct Obj<'v, 'p> {
 }
 
 /// Parses `text` as JSON; malformed JSON and duplicate keys are errors.
+/// `NaN`, `Infinity`, `-Infinity` and numbers beyond the f64 range are
+/// read as placeholders ([`literals`]), so that the field they stand in
+/// is named when it is read, like every other bad value.
 pub(crate) fn parse_document(text: &str, file: &str) -> Result<Value> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let value: Value = serde_json::from_str(text).map_err(|e| malformed(file, &e))?;
+    let value: Value = match serde_json::from_str(text) {
+        Ok(v) => v,
+        Err(e) => {
+            let Some(lenient) = literals::placeholders(text) else {
+                return Err(malformed(file, &e));
+            };
+            let v = serde_json::from_str(&lenient).map_err(|_| malformed(file, &e))?;
+            check_duplicate_keys(&lenient, file)?;
+            return Ok(v);
+        }
+    };
     check_duplicate_keys(text, file)?;
     Ok(value)
 }
@@ -100,6 +112,7 @@ pub(crate) fn describe(v: &Value) -> String {
         Value::Null => "null".into(),
         Value::Bool(b) => b.to_string(),
         Value::Number(n) => n.to_string(),
+        Value::String(s) if literal(s).is_some() => literal(s).unwrap_or_default().to_string(),
         Value::String(s) if s.chars().count() > 40 => {
             let head: String = s.chars().take(40).collect();
             format!("string {}...", quote(&head))
@@ -276,9 +289,12 @@ impl<'v, 'p> Node<'v, 'p> {
         }
     }
 
-    /// Reads a string.
+    /// Reads a string (a non-finite number's placeholder is not one).
     pub(crate) fn str(&self) -> Result<&'v str> {
-        self.value.as_str().ok_or_else(|| self.expected("a string"))
+        self.value
+            .as_str()
+            .filter(|s| literal(s).is_none())
+            .ok_or_else(|| self.expected("a string"))
     }
 
     /// Reads a non-empty string.
@@ -351,7 +367,8 @@ impl<'v, 'p> Node<'v, 'p> {
         }
     }
 
-    /// Reads a vector `[x, y, z]` of three finite numbers.
+    /// Reads a vector `[x, y, z]` of three finite numbers, each at most
+    /// [`MAX_LENGTH`] in magnitude (docs/formats.md, "Limits").
     pub(crate) fn vec3(&self) -> Result<DVec3> {
         let mut xyz = [0.0; 3];
         for (slot, item) in xyz
@@ -359,8 +376,35 @@ impl<'v, 'p> Node<'v, 'p> {
             .zip(self.fixed_elems(3, "a vector [x, y, z] of 3 numbers")?)
         {
             *slot = item.num()?;
+            if slot.abs() > MAX_LENGTH {
+                return Err(item.err(format!(
+                    "too large: {} exceeds the limit of {MAX_LENGTH:e} in magnitude (docs/formats.md, \"Limits\")",
+                    describe(item.value)
+                )));
+            }
         }
         Ok(DVec3::from_array(xyz))
+    }
+
+    /// Reads a length [m]: a finite number in [`MIN_LENGTH`], [`MAX_LENGTH`].
+    pub(crate) fn length(&self) -> Result<f64> {
+        let x = self.positive()?;
+        match length_problem(x) {
+            None => Ok(x),
+            Some(why) => Err(self.err(why)),
+        }
+    }
+
+    /// Reads a radiometric magnitude `what` (radiance, intensity,
+    /// irradiance): a finite number in [0, [`MAX_RADIOMETRIC`]].
+    pub(crate) fn radiometric(&self, what: &str) -> Result<f64> {
+        let x = self.non_negative(what)?;
+        if x > MAX_RADIOMETRIC {
+            return Err(self.err(format!(
+                "{what} too large: {x} exceeds the limit of {MAX_RADIOMETRIC:e} (docs/formats.md, \"Limits\")"
+            )));
+        }
+        Ok(x)
     }
 
     /// Reads a non-zero vector and returns it normalised.
@@ -470,81 +514,9 @@ impl<'v, 'p> Obj<'v, 'p> {
     }
 }
 
-/// The path segments of the duplicate-key walker, owned.
-enum OwnedSeg {
-    Key(String),
-    Index(usize),
-}
-
-/// Walks a JSON document and fails at the first object with a repeated key
-/// (serde_json::Value would silently keep the last one). On failure `stack`
-/// is left holding the path of the repeated key.
-struct DupWalker<'s> {
-    stack: &'s mut Vec<OwnedSeg>,
-}
-
-impl<'de> DeserializeSeed<'de> for DupWalker<'_> {
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> std::result::Result<(), D::Error> {
-        d.deserialize_any(self)
-    }
-}
-
-/// Visitor methods that accept a scalar.
-macro_rules! accept_scalars {
-    ($($method:ident($ty:ty)),*) => {
-        $(fn $method<E>(self, _: $ty) -> std::result::Result<(), E> {
-            Ok(())
-        })*
-    };
-}
-
-impl<'de> Visitor<'de> for DupWalker<'_> {
-    type Value = ();
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("any JSON value")
-    }
-    accept_scalars!(
-        visit_bool(bool),
-        visit_i64(i64),
-        visit_u64(u64),
-        visit_f64(f64),
-        visit_str(&str)
-    );
-    fn visit_unit<E>(self) -> std::result::Result<(), E> {
-        Ok(())
-    }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<(), A::Error> {
-        for i in 0.. {
-            self.stack.push(OwnedSeg::Index(i));
-            let more = seq.next_element_seed(DupWalker { stack: self.stack })?;
-            self.stack.pop();
-            if more.is_none() {
-                break;
-            }
-        }
-        Ok(())
-    }
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
-        let mut seen = HashSet::new();
-        while let Some(key) = map.next_key::<String>()? {
-            let repeated = !seen.insert(key.clone());
-            self.stack.push(OwnedSeg::Key(key));
-            if repeated {
-                return Err(de::Error::custom("duplicate key"));
-            }
-            map.next_value_seed(DupWalker { stack: self.stack })?;
-            self.stack.pop();
-        }
-        Ok(())
-    }
-}
-
 /// Fails if any object in `text` (already known to be valid JSON) repeats a key.
 fn check_duplicate_keys(text: &str, file: &str) -> Result<()> {
-    let mut stack = Vec::new();
-    let mut de = serde_json::Deserializer::from_str(text);
-    let Err(e) = (DupWalker { stack: &mut stack }).deserialize(&mut de) else {
+    let Some((stack, e)) = first_duplicate(text) else {
         return Ok(());
     };
     let segs: Vec<Seg<'_>> = stack

@@ -13,9 +13,12 @@
 
 mod camera_file;
 pub mod desc;
+mod dupkeys;
 mod error;
 pub mod gltf;
 mod json;
+pub mod limits;
+mod literals;
 mod material_file;
 mod scene_file;
 mod sensor_file;

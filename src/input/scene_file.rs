@@ -10,6 +10,7 @@ use glam::DVec3;
 use super::desc::{LightDesc, MaterialDesc, SceneDesc, ShapeDesc, ShapeGeometry};
 use super::error::InputError;
 use super::json::{no_such_name, parse_document, quote, read_type, Node, Obj, Result};
+use super::limits::length_problem;
 
 /// Reads and validates the scene file at `path`.
 ///
@@ -44,7 +45,9 @@ pub fn parse_scene(text: &str, file: &str) -> std::result::Result<SceneDesc, Inp
         None => Vec::new(),
     };
     // glTF materials and lights come after the file's own.
+    let own_lights = lights.len();
     let imports = super::gltf::merge(imported, &mut materials, &mut lights);
+    check_imported_magnitudes(&shapes, &lights[own_lights..], &imports, file)?;
     Ok(SceneDesc {
         file: file.to_string(),
         materials,
@@ -170,7 +173,7 @@ fn parse_shape(
         "disk" => {
             let center = obj.req("center")?.vec3()?;
             let normal = obj.req("normal")?.direction()?;
-            let radius = obj.req("radius")?.positive()?;
+            let radius = obj.req("radius")?.length()?;
             check_area(&obj, "radius", std::f64::consts::PI * radius * radius)?;
             ShapeGeometry::Disk {
                 center,
@@ -180,7 +183,7 @@ fn parse_shape(
         }
         "sphere" => {
             let center = obj.req("center")?.vec3()?;
-            let radius = obj.req("radius")?.positive()?;
+            let radius = obj.req("radius")?.length()?;
             check_area(&obj, "radius", 4.0 * std::f64::consts::PI * radius * radius)?;
             ShapeGeometry::Sphere { center, radius }
         }
@@ -192,7 +195,7 @@ fn parse_shape(
         Some(e) => {
             let e = e.obj()?;
             e.allow(&["radiance"])?;
-            Some(e.req("radiance")?.non_negative("radiance")?)
+            Some(e.req("radiance")?.radiometric("radiance")?)
         }
     };
     Ok(ShapeDesc {
@@ -246,6 +249,11 @@ pub(crate) fn parse_rectangle(obj: &Obj<'_, '_>) -> Result<(DVec3, DVec3, DVec3)
             "zero-area rectangle: the half-edge vectors u and v must be non-zero and not parallel",
         ));
     }
+    for (key, e) in [("u", u), ("v", v)] {
+        if let Some(why) = length_problem(e.length()) {
+            return Err(obj.err_at(key, format!("half-edge length {why}")));
+        }
+    }
     Ok((center, u, v))
 }
 
@@ -284,6 +292,10 @@ fn parse_triangles(obj: &Obj<'_, '_>) -> Result<ShapeGeometry> {
                 "zero-area triangle {t} (positions {}, {}, {} are collinear or repeated)",
                 tri[0], tri[1], tri[2]
             )));
+        }
+        let shortest = e1.length().min(e2.length()).min((p[2] - p[1]).length());
+        if let Some(why) = length_problem(shortest) {
+            return Err(tri_node.err(format!("triangle {t}: an edge is {why}")));
         }
         indices.push(tri);
     }
@@ -325,7 +337,7 @@ fn parse_lights(node: &Node<'_, '_>) -> Result<Vec<LightDesc>> {
             obj.allow(&["type", "position", "intensity"])?;
             LightDesc::Point {
                 position: obj.req("position")?.vec3()?,
-                intensity: obj.req("intensity")?.non_negative("intensity")?,
+                intensity: obj.req("intensity")?.radiometric("intensity")?,
             }
         } else if ty == "spot" {
             obj.allow(&[
@@ -337,7 +349,7 @@ fn parse_lights(node: &Node<'_, '_>) -> Result<Vec<LightDesc>> {
             ])?;
             let position = obj.req("position")?.vec3()?;
             let direction = obj.req("direction")?.direction()?;
-            let intensity = obj.req("intensity")?.non_negative("intensity")?;
+            let intensity = obj.req("intensity")?.radiometric("intensity")?;
             let angle = obj.req("half_angle_deg")?;
             let half_angle_deg = angle.in_range(0.0, 90.0)?;
             if half_angle_deg == 0.0 {
@@ -355,7 +367,7 @@ fn parse_lights(node: &Node<'_, '_>) -> Result<Vec<LightDesc>> {
             obj.allow(&["type", "direction", "irradiance"])?;
             LightDesc::Directional {
                 direction: obj.req("direction")?.direction()?,
-                irradiance: obj.req("irradiance")?.non_negative("irradiance")?,
+                irradiance: obj.req("irradiance")?.radiometric("irradiance")?,
             }
         } else {
             obj.allow(&["type", "radiance"])?;
@@ -366,10 +378,65 @@ fn parse_lights(node: &Node<'_, '_>) -> Result<Vec<LightDesc>> {
             }
             environment = Some(index);
             LightDesc::Environment {
-                radiance: obj.req("radiance")?.non_negative("radiance")?,
+                radiance: obj.req("radiance")?.radiometric("radiance")?,
             }
         };
         lights.push(light);
     }
     Ok(lights)
+}
+
+/// The limits of docs/formats.md ("Limits") for what glTF imports bring
+/// (the file's own fields are checked as they are read): emission,
+/// punctual light intensities and positions.
+fn check_imported_magnitudes(
+    shapes: &[ShapeDesc],
+    lights: &[LightDesc],
+    imports: &[super::desc::GltfImport],
+    file: &str,
+) -> Result<()> {
+    use super::limits::{MAX_LENGTH, MAX_RADIOMETRIC};
+    let Some(first) = imports.first() else {
+        return Ok(());
+    };
+    for imp in imports {
+        for s in &shapes[imp.shapes.clone()] {
+            if s.emission.is_some_and(|e| e > MAX_RADIOMETRIC) {
+                return Err(InputError::new(
+                    file,
+                    imp.field.clone(),
+                    format!(
+                        "{}: shape {}: emitted radiance {} exceeds the limit of {MAX_RADIOMETRIC:e} W m^-2 sr^-1 (docs/formats.md, \"Limits\")",
+                        imp.file,
+                        quote(&s.name),
+                        s.emission.unwrap_or_default()
+                    ),
+                ));
+            }
+        }
+    }
+    for l in lights {
+        let (position, intensity) = match l {
+            LightDesc::Point {
+                position,
+                intensity,
+            } => (*position, *intensity),
+            LightDesc::Spot {
+                position,
+                intensity,
+                ..
+            } => (*position, *intensity),
+            _ => continue,
+        };
+        if intensity > MAX_RADIOMETRIC || position.abs().max_element() > MAX_LENGTH {
+            return Err(InputError::new(
+                file,
+                first.field.clone(),
+                format!(
+                    "a punctual light of the glTF import at {position} with intensity {intensity} W/sr is beyond the limits ({MAX_LENGTH:e} m, {MAX_RADIOMETRIC:e} W/sr; docs/formats.md, \"Limits\")"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -219,6 +219,10 @@ fn parse_patches(
                     u32::MAX
                 )));
             }
+            if let Some(why) = super::limits::bins_problem(u64::from(grid[0]) * u64::from(grid[1]))
+            {
+                return Err(g.err(format!("too many patches for this machine: {why}")));
+            }
             if grid != [1, 1] {
                 if let Some((name, geometry)) = on_geometry {
                     if !matches!(geometry, ShapeGeometry::Rectangle { .. }) {

@@ -54,13 +54,18 @@ fn malformed_json_has_line_and_column() {
 #[test]
 #[rustfmt::skip]
 fn overflowing_and_non_finite_numbers() {
-    let e = scene_err(r#"{ "lights": [ { "type": "point", "position": [1e999, 0, 0], "intensity": 1 } ] }"#, "", "number out of range");
+    // Out-of-range and non-finite literals are named by field (issue 10),
+    // like every other bad value.
+    scene_err(r#"{ "lights": [ { "type": "point", "position": [1e999, 0, 0], "intensity": 1 } ] }"#, "lights[0].position[0]", "expected a finite number, got 1e999");
+    scene_err(r#"{ "lights": [ { "type": "environment", "radiance": -1e400 } ] }"#, "lights[0].radiance", "got -1e400");
+    scene_err(r#"{ "lights": [ { "type": "point", "position": [NaN, 0, 0], "intensity": 1 } ] }"#, "lights[0].position[0]", "expected a finite number, got NaN");
+    scene_err(r#"{ "lights": [ { "type": "environment", "radiance": Infinity } ] }"#, "lights[0].radiance", "got Infinity");
+    scene_err(r#"{ "lights": [ { "type": "environment", "radiance": -Infinity } ] }"#, "lights[0].radiance", "got -Infinity");
+    // A placeholder is not a string either.
+    scene_err(r#"{ "materials": { "m": { "type": NaN } } }"#, "materials.m.type", "expected a string, got NaN");
+    // Other syntax errors keep their line and column.
+    let e = scene_err(r#"{ "lights": [ NaN, ] }"#, "", "malformed JSON");
     assert!(e.message.starts_with("line 1, column "), "{e}");
-    assert!(e.message.contains("numbers must be finite"), "{e}");
-    scene_err(r#"{ "lights": [ { "type": "environment", "radiance": -1e400 } ] }"#, "", "number out of range");
-    // NaN and Infinity are not JSON at all.
-    scene_err(r#"{ "lights": [ { "type": "point", "position": [NaN, 0, 0], "intensity": 1 } ] }"#, "", "malformed JSON");
-    scene_err(r#"{ "lights": [ { "type": "environment", "radiance": Infinity } ] }"#, "", "malformed JSON");
     // ... nor are they strings.
     light_err(r#"{ "type": "point", "position": ["NaN", 0, 0], "intensity": 1 }"#, "lights[0].position[0]", "expected a finite number, got string \"NaN\"");
 }
@@ -257,7 +262,9 @@ fn rectangle_rules() {
     shape_err(&rect("[1,0,0]", "[2,0,0]"), "shapes[0]", "zero-area rectangle");
     shape_err(&rect("[0,0,0]", "[0,1,0]"), "shapes[0]", "zero-area rectangle");
     shape_err(&rect("[1,0,0]", "[1,1e-13,0]"), "shapes[0]", "zero-area rectangle");
-    shape_err(&rect("[1e200,0,0]", "[0,1e200,0]"), "shapes[0]", "overflows");
+    shape_err(&rect("[1e200,0,0]", "[0,1e200,0]"), "shapes[0].u[0]", "exceeds the limit of 1e15");
+    shape_err(&rect("[1e15,0,0]", "[0,2e15,0]"), "shapes[0].v[1]", "exceeds the limit of 1e15");
+    shape_err(&rect("[1e-10,0,0]", "[0,1,0]"), "shapes[0].u", "half-edge length too small");
     shape_err(&rect("[1,0,0]", "[0,1]"), "shapes[0].v", "expected a vector [x, y, z] of 3 numbers, got an array of 2 elements");
     shape_err(&rect("[1,0,0]", "[0,1,0,0]"), "shapes[0].v", "got an array of 4 elements");
     shape_err(&rect("[1,0,0]", "[0,1,\"z\"]"), "shapes[0].v[2]", "expected a finite number, got string \"z\"");
@@ -279,11 +286,11 @@ fn disk_rules() {
     shape_err(&disk("[0,0,-1]", "0"), "shapes[0].radius", "expected a positive finite number, got 0");
     shape_err(&disk("[0,0,-1]", "-0.1"), "shapes[0].radius", "positive");
     shape_err(&disk("[0,0,0]", "0.1"), "shapes[0].normal", "non-zero direction");
-    shape_err(&disk("[0,0,-1]", "1e300"), "shapes[0].radius", "area overflows");
+    shape_err(&disk("[0,0,-1]", "1e300"), "shapes[0].radius", "too large: 1e300 m exceeds the limit of 1e15 m");
     let d = shape_ok(&disk("[0,0,-4]", "0.1"));
     assert_eq!(d.geometry, ShapeGeometry::Disk { center: v(0.0, 0.0, 2.0), normal: v(0.0, 0.0, -1.0), radius: 0.1 });
     // Huge but finite components still normalise.
-    let ShapeGeometry::Disk { normal, .. } = shape_ok(&disk("[1e300,1e300,0]", "0.1")).geometry else { panic!() };
+    let ShapeGeometry::Disk { normal, .. } = shape_ok(&disk("[1e15,1e15,0]", "0.1")).geometry else { panic!() };
     assert!((normal.length() - 1.0).abs() < 1e-12 && (normal.x - normal.y).abs() < 1e-15, "{normal}");
 }
 
@@ -313,7 +320,8 @@ fn triangles_rules() {
     shape_err(&tris(p, "[[0,1,1.5]]"), "shapes[0].indices[0][2]", "non-negative integer");
     shape_err(&tris(p, "[[0,1,4294967296]]"), "shapes[0].indices[0][2]", "non-negative integer");
     shape_err(&tris("[[0,0,0],[1,0,0],[0,1]]", "[[0,1,2]]"), "shapes[0].positions[2]", "3 numbers");
-    shape_err(&tris("[[0,0,0],[1e200,0,0],[0,1e200,0]]", "[[0,1,2]]"), "shapes[0].indices[0]", "overflows");
+    shape_err(&tris("[[0,0,0],[1e200,0,0],[0,1e200,0]]", "[[0,1,2]]"), "shapes[0].positions[1][0]", "exceeds the limit of 1e15");
+    shape_err(&tris("[[0,0,0],[1e-10,0,0],[0,1,0]]", "[[0,1,2]]"), "shapes[0].indices[0]", "an edge is too small");
     shape_err(r#"{ "name": "t", "type": "triangles", "positions": [[0,0,0]], "material": "white" }"#, "shapes[0].indices", "missing required field");
     let t = shape_ok(&tris(p, "[[0,1,2],[1,3,2.0]]"));
     let positions = vec![v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), v(2.0, 0.0, 0.0)];

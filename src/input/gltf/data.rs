@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use crate::input::limits::{length_problem, MAX_LENGTH};
 use base64::Engine as _;
 use glam::DVec3;
 use gltf::Semantic;
@@ -181,6 +182,19 @@ pub(crate) fn check_triangles(p: &[DVec3], tris: &[[u32; 3]]) -> std::result::Re
                 "triangle {t} (vertices {}, {}, {}) has zero area (collinear or repeated positions)",
                 tri[0], tri[1], tri[2]
             ));
+        }
+        let far = [a, b, c]
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0, f64::max);
+        let shortest = e1.length().min(e2.length()).min((c - b).length());
+        if far > MAX_LENGTH {
+            return Err(format!(
+                "triangle {t}: a vertex lies {far:e} m from the origin, beyond the limit of {MAX_LENGTH:e} m (docs/formats.md, \"Limits\")"
+            ));
+        }
+        if let Some(why) = length_problem(shortest) {
+            return Err(format!("triangle {t}: an edge is {why}"));
         }
     }
     Ok(())

@@ -21,6 +21,7 @@ use gltf::mesh::Mode;
 
 pub(super) mod data;
 pub mod map;
+mod validate;
 
 use crate::input::desc::{GltfImport, LightDesc, MaterialDesc, ShapeDesc, ShapeGeometry};
 use crate::input::json::{quote, Obj, Result};
@@ -55,8 +56,15 @@ pub(crate) fn import(obj: &Obj<'_, '_>, json_file: &str, material_base: usize) -
     let fail = |msg: String| file_node.err(format!("{shown}: {msg}"));
     let bytes =
         std::fs::read(&path).map_err(|e| fail(format!("cannot read the glTF file: {e}")))?;
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| fail(format!("not a valid glTF 2.0 file: {e}")))?;
+    if let Some(json) = validate::json_of(&bytes) {
+        validate::check(json).map_err(&fail)?;
+    }
+    // The checks above cover the crate's known panics; should another one
+    // remain, it is this file's error, not the program's end.
+    let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(&bytes))
+        .map_err(|_| fail("the glTF reader failed on this file (an index out of range?)".into()))?;
+    let gltf::Gltf { document, blob } =
+        parsed.map_err(|e| fail(format!("not a valid glTF 2.0 file: {e}")))?;
     let buffers =
         load_buffers(&document, blob, path.parent().unwrap_or(Path::new(""))).map_err(fail)?;
     let mut warnings = document_warnings(&document).map_err(fail)?;
