@@ -131,9 +131,16 @@ impl Counters {
 pub struct Scratch {
     eye: Vec<Vertex>,
     light: Vec<Vertex>,
-    /// The s ≥ 2 whose light vertex y_{s−1} can end a connecting edge.
+    /// 1 and the s ≥ 2 whose light vertex y_{s−1} can end a connecting
+    /// edge (for light subpaths longer than [`LIST_ENDS_FROM`]).
     light_ends: Vec<usize>,
+    /// 1, 2, 3, …: every s, for shorter light subpaths.
+    ramp: Vec<usize>,
 }
+
+/// Light subpaths longer than this are joined through the list of their
+/// vertices that can end an edge; shorter ones try every s.
+const LIST_ENDS_FROM: usize = 16;
 
 /// An estimator at work on a scene: traces pairs of subpaths.
 pub struct Tracer<'a> {
@@ -170,6 +177,7 @@ impl Tracer<'_> {
             eye,
             light,
             light_ends,
+            ramp,
         } = scratch;
         eye.clear();
         light.clear();
@@ -227,8 +235,21 @@ impl Tracer<'_> {
         // BDPT then costs its two walks plus the joins that can be made,
         // not the product of the two lengths (docs/theory.md §9, "Trapped
         // light").
-        light_ends.clear();
-        light_ends.extend((2..=light.len()).filter(|&s| ctx.connectible(&light[s - 1])));
+        let s_max = light.len().max(1);
+        let ends: &[usize] = if light.len() > LIST_ENDS_FROM {
+            light_ends.clear();
+            light_ends.push(1);
+            light_ends.extend((2..=light.len()).filter(|&s| ctx.connectible(&light[s - 1])));
+            light_ends
+        } else {
+            // Short subpaths: every s, from a ramp 1, 2, 3, … kept in the
+            // scratch (filling a list would cost more than it saves).
+            if ramp.len() < s_max {
+                ramp.clear();
+                ramp.extend(1..=LIST_ENDS_FROM.max(s_max));
+            }
+            &ramp[..s_max]
+        };
         for t in 1..=eye.len() {
             // s = 0: the eye subpath itself found an emitter.
             if est.evaluates(0, t) {
@@ -239,8 +260,7 @@ impl Tracer<'_> {
             if t >= 2 && !ctx.connectible(&eye[t - 1]) {
                 continue;
             }
-            let ends = std::iter::once(1).chain(light_ends.iter().copied());
-            for s in ends {
+            for &s in ends {
                 if !est.evaluates(s, t) {
                     continue;
                 }

@@ -81,7 +81,10 @@ pub fn pieces(scene: &Scene, plan: &[Unit]) -> Vec<Piece> {
 
 /// Trace pair (iteration `it`, bin `b`) of `unit`, sending contributions to
 /// `sink`.
-#[inline]
+/// Always inlined: its caller's loop then hoists the per-unit part of the
+/// sampler's keying out of the per-pair work (as the loop of one function
+/// did before the tiles).
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn trace(
     tracer: &Tracer,
