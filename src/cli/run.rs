@@ -127,10 +127,11 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
             a.abs_error
         )));
     }
-    if a.spp.is_some_and(|n| n < 2) {
-        return Err(usage(
-            "--spp: expected at least 2 (an error estimate needs two replicates)".into(),
-        ));
+    // --spp 1 is allowed (its rows say unconverged: one replicate gives no
+    // error bar), so that any iteration count a --time run records can be
+    // rerun with --spp.
+    if a.spp == Some(0) {
+        return Err(usage("--spp: expected at least 1".into()));
     }
     let only = a.strategy.as_deref().map(parse_strategy).transpose()?;
     let stop = Stop {

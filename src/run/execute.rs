@@ -45,11 +45,23 @@ pub struct Piece {
     pub tiled: bool,
     /// Pairs in the piece.
     pub pairs: u64,
+    /// Per-bin sums the piece's units hold at once (small units).
+    pub values: u64,
 }
 
-/// Cut `plan` into pieces (see the module documentation).
-pub fn pieces(scene: &Scene, plan: &[Unit]) -> Vec<Piece> {
-    let batch = UNITS_PER_THREAD * rayon::current_num_threads().max(1);
+/// Most per-bin sums a batch of small units holds at once (16 MiB): the
+/// units' sums are collected and then merged in order.
+pub const COLLECT_LIMIT: u64 = 1 << 21;
+
+/// Cut `plan` into pieces (see the module documentation). Without
+/// `stoppable` (no time budget) small units are not batched: one piece
+/// runs them all side by side, as parallel as can be.
+pub fn pieces(scene: &Scene, plan: &[Unit], stoppable: bool) -> Vec<Piece> {
+    let batch = if stoppable {
+        UNITS_PER_THREAD * rayon::current_num_threads().max(1)
+    } else {
+        usize::MAX
+    };
     let pairs = |u: &Unit| u.count * u64::from(scene.sensors[u.group as usize].bins());
     let mut out: Vec<Piece> = Vec::new();
     for (i, u) in plan.iter().enumerate() {
@@ -60,19 +72,27 @@ pub fn pieces(scene: &Scene, plan: &[Unit]) -> Vec<Piece> {
                 end: i + 1,
                 tiled: true,
                 pairs: p,
+                values: 0,
             });
             continue;
         }
+        let bins = u64::from(scene.sensors[u.group as usize].bins());
         match out.last_mut() {
-            Some(last) if !last.tiled && last.end - last.start < batch => {
+            Some(last)
+                if !last.tiled
+                    && last.end - last.start < batch
+                    && last.values + bins <= COLLECT_LIMIT =>
+            {
                 last.end = i + 1;
                 last.pairs += p;
+                last.values += bins;
             }
             _ => out.push(Piece {
                 start: i,
                 end: i + 1,
                 tiled: false,
                 pairs: p,
+                values: bins,
             }),
         }
     }

@@ -21,7 +21,7 @@ pub const BVH_BYTES_PER_PRIM: u64 = 1024;
 
 /// Bytes per bin of one output row (`output::Row`; a test checks the
 /// size) with its share of the row vector's growth.
-pub const ROW_BYTES: u64 = 96;
+pub const ROW_BYTES: u64 = 128;
 
 /// Bytes per pixel of a camera's image outputs (values and errors in f64,
 /// then f32 channels and the encoder's copy).

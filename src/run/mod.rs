@@ -196,14 +196,34 @@ pub fn run(
             break;
         }
         let mut stopped = false;
-        for piece in execute::pieces(scene, &plan) {
-            let units = &plan[piece.start..piece.end];
-            let required = units
+        let pieces = execute::pieces(scene, &plan, deadline.is_some());
+        let required = |p: &execute::Piece, groups: &[GroupResult]| {
+            plan[p.start..p.end]
                 .iter()
-                .any(|u| must_run(&groups[u.group as usize].tally, u.per_unit));
-            if !required && (interrupt::requested() || budget.would_overrun(&piece, deadline)) {
+                .any(|u| must_run(&groups[u.group as usize].tally, u.per_unit))
+        };
+        let mut next = 0;
+        while next < pieces.len() {
+            let mut piece = pieces[next];
+            next += 1;
+            let must = required(&piece, &groups);
+            if !must && (interrupt::requested() || budget.would_overrun(&piece, deadline)) {
                 stopped = true;
                 break;
+            }
+            // Work that runs whatever the budget runs as one piece, as
+            // parallel as can be.
+            while must
+                && !piece.tiled
+                && next < pieces.len()
+                && !pieces[next].tiled
+                && piece.values + pieces[next].values <= execute::COLLECT_LIMIT
+                && required(&pieces[next], &groups)
+            {
+                piece.end = pieces[next].end;
+                piece.pairs += pieces[next].pairs;
+                piece.values += pieces[next].values;
+                next += 1;
             }
             let t0 = Instant::now();
             let mut tallies: Vec<&mut Tally> = groups.iter_mut().map(|g| &mut g.tally).collect();

@@ -331,7 +331,7 @@ fn missing_file() {
 fn bad_options() {
     for args in [
         vec!["run", "--estimator", "magic"],
-        vec!["run", "--spp", "1"],
+        vec!["run", "--spp", "0"],
         vec!["run", "--rel-error", "-1"],
         vec!["run", "--threads", "0"],
         vec!["run", "scenes/default.json"],

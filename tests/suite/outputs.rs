@@ -66,11 +66,16 @@ fn a_fifo_is_written_through() {
     };
     let o = run_default(&fifo, &[]);
     assert!(o.status.success(), "{}", text(&o.stderr));
+    // Checked before the reader is joined: a FIFO replaced by a file would
+    // leave the reader waiting for ever.
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(&fifo).is_ok_and(|m| m.file_type().is_fifo()),
+        "the FIFO was replaced"
+    );
     let got = reader.join().expect("reader");
     let v: serde_json::Value = serde_json::from_str(&got).expect("the whole JSON came through");
     assert_eq!(v["measurements"].as_array().map(Vec::len), Some(19));
-    use std::os::unix::fs::FileTypeExt;
-    assert!(std::fs::symlink_metadata(&fifo).is_ok_and(|m| m.file_type().is_fifo()));
 }
 
 /// `-o link.json` writes the link's target and keeps the link.

@@ -514,3 +514,10 @@ fn gltf_errors_are_clean() {
         );
     }
 }
+
+/// The memory estimate's per-bin row size covers an output row.
+#[test]
+fn the_memory_estimate_covers_an_output_row() {
+    let row = std::mem::size_of::<radsense::output::Row>() as u64;
+    assert!(row <= radsense::run::memory::ROW_BYTES, "{row}");
+}
