@@ -106,14 +106,33 @@ impl Tally {
                 .filter(|(_, &c)| c > 0)
         };
         let m = rows().map(|(row, _)| stat(row)).sum::<f64>() / n;
-        let mut acc = 0.0;
-        for (row, &c) in rows() {
+        // The weighted deviations w·d are scaled by the largest before
+        // they are squared, so that values up to f64's range give a
+        // finite σ (squaring them raw overflows from about 1e154).
+        let dev = |row: &[f64], c: u64| {
             let w = c as f64 / n;
-            let d = stat(row) / c as f64 - m;
-            acc += w * w * d * d;
+            w * (stat(row) / c as f64 - m)
+        };
+        let scale = rows()
+            .map(|(row, &c)| dev(row, c).abs())
+            .fold(0.0, f64::max);
+        if !(scale > 0.0 && scale.is_finite()) {
+            return if scale == 0.0 { 0.0 } else { f64::NAN };
         }
         let f = filled as f64;
-        (acc * f / (f - 1.0)).sqrt()
+        if scale < 1e150 {
+            // The squares cannot overflow: the plain sum (the same bits as
+            // ever).
+            let mut acc = 0.0;
+            for (row, &c) in rows() {
+                let w = c as f64 / n;
+                let d = stat(row) / c as f64 - m;
+                acc += w * w * d * d;
+            }
+            return (acc * f / (f - 1.0)).sqrt();
+        }
+        let acc: f64 = rows().map(|(row, &c)| (dev(row, c) / scale).powi(2)).sum();
+        scale * (acc * f / (f - 1.0)).sqrt()
     }
 }
 
@@ -158,5 +177,23 @@ mod tests {
             u.count(r, 10);
         }
         assert!(u.std_error(0) > 0.1 && u.std_error_of_sum() < 1e-12);
+    }
+
+    /// Values near f64's range give a finite σ: the deviations are scaled
+    /// before they are squared (raw squares overflow from about 1e154).
+    #[test]
+    fn huge_values_give_a_finite_error() {
+        let mut small = Tally::new(1);
+        let mut huge = Tally::new(1);
+        for r in 0..REPLICATES {
+            let v = 1.0 + (r as f64 * 0.37).sin();
+            small.row_mut(r)[0] += v;
+            small.count(r, 1);
+            huge.row_mut(r)[0] += v * 1e300;
+            huge.count(r, 1);
+        }
+        let (a, b) = (small.std_error(0), huge.std_error(0));
+        assert!(b.is_finite() && a > 0.0);
+        assert!((b / 1e300 - a).abs() <= 1e-12 * a, "{a} vs {b}");
     }
 }
