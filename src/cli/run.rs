@@ -246,6 +246,13 @@ fn write_outputs(
 ) -> Result<(), Failure> {
     let scene = &loaded.scene;
     let rows = output::rows(scene, result);
+    // How many error bars cannot be trusted: in the table's last lines,
+    // and on standard error whenever no table is shown.
+    let table_shown =
+        !a.quiet && (a.output.is_some() || a.format.is_none_or(|f| f == FormatArg::Table));
+    if let Some(line) = output::flag_summary(&rows).filter(|_| !table_shown) {
+        eprintln!("radsense: warning: {line}");
+    }
     let src = Sources {
         scene: &loaded.scene_name,
         sensors: &loaded.sensors_name,

@@ -5,13 +5,14 @@
 
 use super::mis::{self, Connection, Edge};
 use super::vertex::{Densities, Kind, Role, Vertex};
-use super::{Counters, Estimator};
+use super::{AllWeights, Counters, Estimator, WEIGHED_MAX_VERTICES};
 use crate::bsdf::{PairEval, TransportMode};
 use crate::endpoint::abs_cos;
 use crate::math::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::SensorGroup;
 use glam::DVec3;
+use std::cell::RefCell;
 
 /// What the connections need.
 pub struct Ctx<'a> {
@@ -23,6 +24,9 @@ pub struct Ctx<'a> {
     pub dens: &'a Densities<'a>,
     /// The sensor group measured.
     pub group: &'a SensorGroup,
+    /// Where to leave the weights of every strategy of each short path
+    /// (the run's diagnostics), if asked for.
+    pub(super) all_weights: Option<&'a RefCell<AllWeights>>,
 }
 
 impl Ctx<'_> {
@@ -32,6 +36,14 @@ impl Ctx<'_> {
     /// ([`mis::reference::check`]).
     #[inline]
     pub(super) fn weight(&self, c: &Connection, e: Option<(&Vertex, &Vertex, &Edge)>) -> f64 {
+        if let Some(cell) = self.all_weights {
+            let all = &mut *cell.borrow_mut();
+            if self.est.only.is_none() && c.s + c.t <= WEIGHED_MAX_VERTICES {
+                mis::reference::weights(self.dens, self.est, c, &mut all.mis, &mut all.out);
+            } else {
+                all.out.clear();
+            }
+        }
         if self.est.only.is_some() {
             return 1.0;
         }

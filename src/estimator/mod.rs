@@ -11,6 +11,7 @@ pub mod walk;
 
 use crate::math::sampler::Sampler;
 use crate::scene::Scene;
+use std::cell::RefCell;
 use subpath::Subpaths;
 use vertex::{Densities, Vertex};
 
@@ -126,6 +127,40 @@ impl Counters {
 pub struct Scratch {
     eye: Vec<Vertex>,
     light: Vec<Vertex>,
+    weights: RefCell<AllWeights>,
+}
+
+/// The buffers of [`mis::reference::weights`] and its result for the
+/// contribution at hand.
+#[derive(Default)]
+pub(crate) struct AllWeights {
+    mis: mis::reference::MisScratch,
+    out: Vec<f64>,
+}
+
+/// Paths of at most this many vertices (two bounces) carry the MIS weight
+/// of every strategy when [`Tracer::trace_pair`] is asked for them: the
+/// strategies the run's diagnostics follow one by one (docs/physics.md,
+/// "Diagnostics").
+pub const WEIGHED_MAX_VERTICES: usize = 4;
+
+/// One weighted contribution f/p · w of strategy (s, t) to a bin, before
+/// the division by the group's bin count.
+#[derive(Clone, Copy, Debug)]
+pub struct Contribution<'a> {
+    /// The bin it lands in.
+    pub bin: u32,
+    /// The weighted contribution, finite and non-zero, in the bin's unit.
+    pub value: f64,
+    /// Light-subpath vertices of the strategy.
+    pub s: usize,
+    /// Eye-subpath vertices of the strategy.
+    pub t: usize,
+    /// When asked for and the path has at most [`WEIGHED_MAX_VERTICES`]
+    /// vertices: the MIS weight w[s′] that every strategy s′ = 0 … s + t
+    /// gives this path (0 where it cannot make it; they sum to 1); empty
+    /// otherwise, and for a strategy run alone (`--strategy`).
+    pub weights: &'a [f64],
 }
 
 /// An estimator at work on a scene: traces pairs of subpaths.
@@ -138,10 +173,12 @@ pub struct Tracer<'a> {
 
 impl Tracer<'_> {
     /// Trace one eye subpath in bin `bin` of sensor group `group` and one
-    /// light subpath, evaluate every strategy and hand each contribution
-    /// (bin, value) to `splat`. Values are per-iteration estimates of the
+    /// light subpath, evaluate every strategy and hand each non-zero finite
+    /// contribution to `splat`. Values are per-iteration estimates of the
     /// bins' responses before the division by the group's bin count (done
-    /// by the caller).
+    /// by the caller). With `all_weights`, short paths' contributions carry
+    /// the weights of all their strategies ([`Contribution::weights`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn trace_pair(
         &self,
         group: u32,
@@ -149,7 +186,8 @@ impl Tracer<'_> {
         sampler: &mut Sampler,
         scratch: &mut Scratch,
         counters: &mut Counters,
-        splat: &mut impl FnMut(u32, f64),
+        all_weights: bool,
+        splat: &mut impl FnMut(&Contribution),
     ) {
         let (scene, est) = (self.scene, self.est);
         let g = &scene.sensors[group as usize];
@@ -159,7 +197,11 @@ impl Tracer<'_> {
             bin,
         };
         let max_vertices = est.max_depth.map_or(usize::MAX, |d| d as usize + 2);
-        let Scratch { eye, light } = scratch;
+        let Scratch {
+            eye,
+            light,
+            weights,
+        } = scratch;
         eye.clear();
         light.clear();
 
@@ -194,10 +236,18 @@ impl Tracer<'_> {
                 mis::prepare(light, hittable, est.heuristic);
             }
         }
-        let mut emit = |b: u32, v: f64, counters: &mut Counters| {
+        let weights = &*weights;
+        let mut emit = |b: u32, v: f64, s: usize, t: usize, counters: &mut Counters| {
             if v.is_finite() {
                 if v != 0.0 {
-                    splat(b, v);
+                    let all = weights.borrow();
+                    splat(&Contribution {
+                        bin: b,
+                        value: v,
+                        s,
+                        t,
+                        weights: &all.out,
+                    });
                 }
             } else {
                 counters.nonfinite += 1;
@@ -209,12 +259,13 @@ impl Tracer<'_> {
             est,
             dens: &dens,
             group: g,
+            all_weights: all_weights.then_some(weights),
         };
         for t in 1..=eye.len() {
             // s = 0: the eye subpath itself found an emitter.
             if est.evaluates(0, t) {
                 if let Some((b, v)) = ctx.hit_light(eye, t) {
-                    emit(b, v, counters);
+                    emit(b, v, 0, t, counters);
                 }
             }
             let s_max = light.len().max(1);
@@ -223,7 +274,7 @@ impl Tracer<'_> {
                     continue;
                 }
                 if let Some((b, v)) = ctx.connect(light, eye, s, t, sampler, counters) {
-                    emit(b, v, counters);
+                    emit(b, v, s, t, counters);
                 }
             }
         }
@@ -234,7 +285,7 @@ impl Tracer<'_> {
                     continue;
                 }
                 if let Some((b, v)) = ctx.hit_sensor(light, eye, s) {
-                    emit(b, v, counters);
+                    emit(b, v, s, 0, counters);
                 }
             }
         }
@@ -321,7 +372,8 @@ mod tests {
                                 &mut sampler,
                                 &mut scratch,
                                 &mut counters,
-                                &mut |_, _| {},
+                                false,
+                                &mut |_| {},
                             );
                         }
                     }

@@ -3,25 +3,32 @@
 use super::Row;
 use std::io::{self, Write};
 
-/// CSV with a header row; unreachable values are empty fields.
+/// A CSV field, quoted when it must be (RFC 4180).
+fn field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// CSV with a header row; unreachable values are empty fields, and
+/// `reason` (after `status`) is empty when the status is `ok`.
 pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
-    writeln!(s, "sensor,bin,value,std_error,unit,samples,status")?;
+    writeln!(s, "sensor,bin,value,std_error,unit,samples,status,reason")?;
     for r in rows {
         let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
-        let name = if r.sensor.contains([',', '"', '\n']) {
-            format!("\"{}\"", r.sensor.replace('"', "\"\""))
-        } else {
-            r.sensor.to_string()
-        };
         writeln!(
             s,
-            "{name},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
+            field(r.sensor),
             r.bin,
             num(r.value),
             num(r.std_error),
             r.unit,
             r.samples,
-            r.status()
+            r.status(),
+            field(&r.reason().unwrap_or_default())
         )?;
     }
     Ok(())

@@ -1,11 +1,13 @@
 //! The measurement vector as JSON (docs/formats.md, "Output"), streamed
 //! one measurement at a time. Keys come in reading order: what was run,
 //! how long it took and what to note, then the measurements, each as
-//! sensor, bin, value, std_error, unit, samples, status.
+//! sensor, bin, value, std_error, unit, samples, status, reason,
+//! diagnostics.
 
 use super::{notes, Row, Sources};
 use crate::estimator::Heuristic;
 use crate::math::sampler::SamplerKind;
+use crate::run::trust::Diagnostics;
 use crate::run::{RunResult, Settings};
 use serde::ser::{SerializeSeq, Serializer};
 use serde::Serialize;
@@ -62,7 +64,9 @@ struct Measurement<'a> {
     samples: u64,
     status: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
-    reason: Option<&'static str>,
+    reason: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    diagnostics: Option<&'a Diagnostics>,
 }
 
 /// The rows as a JSON array, serialised one by one.
@@ -80,7 +84,8 @@ impl Serialize for Measurements<'_> {
                 unit: r.unit,
                 samples: r.samples,
                 status: r.status(),
-                reason: r.unreachable,
+                reason: r.reason(),
+                diagnostics: r.verdict.as_ref().map(|v| &v.diagnostics),
             })?;
         }
         seq.end()

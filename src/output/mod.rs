@@ -15,6 +15,7 @@ pub use file::{partial_path, write_atomically, write_atomically_with};
 pub use json::{settings_json, write_json};
 pub use table::write_table;
 
+use crate::run::trust::{self, Problem, Verdict};
 use crate::run::{RunResult, Settings};
 use crate::scene::Scene;
 
@@ -35,16 +36,49 @@ pub struct Row<'a> {
     pub samples: u64,
     /// Why the estimator cannot reach the measurement, if so.
     pub unreachable: Option<&'static str>,
+    /// Whether the error bar can be trusted, and the numbers behind it
+    /// (reachable measurements; docs/physics.md, "Diagnostics").
+    pub verdict: Option<Verdict>,
+    /// Bins in the measurement's group (for the reasons' path counts).
+    pub bins: u32,
 }
 
 impl Row<'_> {
-    /// The row's `status`: `unreachable` or `ok`.
+    /// The row's `status`: `unreachable`, `unconverged` (the value and σ
+    /// are printed, but there is evidence that σ cannot be trusted) or
+    /// `ok`.
     pub fn status(&self) -> &'static str {
         if self.unreachable.is_some() {
             "unreachable"
+        } else if self.flagged() {
+            "unconverged"
         } else {
             "ok"
         }
+    }
+
+    /// Whether the verdict found a problem.
+    pub fn flagged(&self) -> bool {
+        self.verdict
+            .as_ref()
+            .is_some_and(|v| !v.problems.is_empty())
+    }
+
+    /// The row's `reason` in words: why it is unreachable or unconverged.
+    pub fn reason(&self) -> Option<String> {
+        if let Some(r) = self.unreachable {
+            return Some(r.to_string());
+        }
+        let v = self.verdict.as_ref()?;
+        if v.problems.is_empty() {
+            return None;
+        }
+        let words: Vec<String> = v
+            .problems
+            .iter()
+            .map(|p| p.words(self.samples, u64::from(self.bins)))
+            .collect();
+        Some(words.join("; "))
     }
 }
 
@@ -54,6 +88,13 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
     for (g, r) in scene.sensors.iter().zip(&result.groups) {
         for b in 0..g.bins() as usize {
             let reachable = r.unreachable.is_none();
+            let verdict = reachable.then(|| {
+                let mut v = trust::judge(&r.tally, &r.record, b);
+                for (_, why) in r.flags.iter().filter(|(fb, _)| *fb as usize == b) {
+                    v.problems.push(Problem::Other(why.clone()));
+                }
+                v
+            });
             out.push(Row {
                 sensor: &g.name,
                 bin: b as u32,
@@ -62,6 +103,8 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
                 unit: g.unit.symbol(),
                 samples: r.tally.n,
                 unreachable: r.unreachable,
+                verdict,
+                bins: g.bins(),
             });
         }
     }
@@ -74,6 +117,36 @@ pub struct Sources<'a> {
     pub scene: &'a str,
     /// Sensor file.
     pub sensors: &'a str,
+}
+
+/// How many rows are flagged `unconverged`, and how many for each kind of
+/// reason (the summary line of the table and of standard error).
+pub fn flag_summary(rows: &[Row]) -> Option<String> {
+    let flagged: Vec<&Verdict> = rows
+        .iter()
+        .filter(|r| r.flagged())
+        .filter_map(|r| r.verdict.as_ref())
+        .collect();
+    if flagged.is_empty() {
+        return None;
+    }
+    let parts: Vec<String> = trust::KINDS
+        .iter()
+        .enumerate()
+        .filter_map(|(k, name)| {
+            let n = flagged
+                .iter()
+                .filter(|v| v.problems.iter().any(|p| p.kind() == k))
+                .count();
+            (n > 0).then(|| format!("{n} {name}"))
+        })
+        .collect();
+    Some(format!(
+        "{} of {} measurements unconverged (the error bar cannot be trusted): {}",
+        flagged.len(),
+        rows.len(),
+        parts.join(", ")
+    ))
 }
 
 /// Notes that a reader of the numbers must see.

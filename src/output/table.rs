@@ -1,6 +1,6 @@
 //! The measurement vector as a table for people.
 
-use super::{notes, Row, Sources};
+use super::{flag_summary, notes, Row, Sources};
 use crate::run::{RunResult, Settings};
 use std::io::{self, Write};
 
@@ -42,8 +42,18 @@ pub fn write_table(
                 };
                 writeln!(
                     s,
-                    "{:<w$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13} {:>10}",
-                    r.sensor, r.bin, v, e, rel, r.unit, r.samples
+                    "{:<w$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13} {:>10}{}",
+                    r.sensor,
+                    r.bin,
+                    v,
+                    e,
+                    rel,
+                    r.unit,
+                    r.samples,
+                    match r.reason() {
+                        Some(why) => format!("  UNCONVERGED: {why}"),
+                        None => String::new(),
+                    }
                 )?;
             }
             _ => {
@@ -64,6 +74,9 @@ pub fn write_table(
         result.paths as f64 / result.time_s.max(1e-9),
         result.counters.rays as f64 / result.time_s.max(1e-9)
     )?;
+    if let Some(line) = flag_summary(rows) {
+        writeln!(s, "{line}")?;
+    }
     for n in notes(settings, result) {
         writeln!(s, "note: {n}")?;
     }

@@ -7,15 +7,19 @@
 //! merged in unit order. So the output is bit-identical for any thread
 //! count, and for any stopping rule that ends at the same iteration count.
 
+pub mod diagnostics;
 pub mod plan;
 pub mod reach;
 pub mod tally;
+pub mod trust;
 
 use crate::estimator::{Counters, Estimator, Heuristic, Scratch, Strategies, Tracer};
 use crate::math::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
+use diagnostics::{Record, Totals, UnitRecord};
 use plan::{plan_round, unit_iterations, Unit, MAX_ROUND_UNITS};
 use rayon::prelude::*;
+use std::sync::Mutex;
 use std::time::Instant;
 use tally::{Tally, REPLICATES};
 
@@ -78,6 +82,23 @@ pub struct GroupResult {
     pub tally: Tally,
     /// `Some(reason)` when the estimator provably cannot reach the group.
     pub unreachable: Option<&'static str>,
+    /// What tells whether the error bars can be trusted ([`trust`]).
+    pub record: Record,
+    /// Reasons not to trust bins that come from outside the run (the
+    /// pilots of `--estimator auto`), as (bin, reason).
+    pub flags: Vec<(u32, String)>,
+}
+
+impl GroupResult {
+    /// An empty result for a group of `bins` bins.
+    pub fn new(bins: usize, unreachable: Option<&'static str>) -> Self {
+        GroupResult {
+            tally: Tally::new(bins),
+            unreachable,
+            record: Record::new(bins),
+            flags: Vec::new(),
+        }
+    }
 }
 
 /// The results of a run.
@@ -96,13 +117,14 @@ pub struct RunResult {
 }
 
 /// Trace one unit, leaving the per-bin sums of its iteration totals
-/// (divided by the bin count) in `sums`, which it resizes and overwrites.
+/// (divided by the bin count) in `sums`, which it resizes and overwrites,
+/// and its diagnostics in `rec`.
 fn run_unit(
     scene: &Scene,
     settings: &Settings,
     unit: Unit,
     scratch: &mut Scratch,
-    sums: &mut Vec<f64>,
+    (sums, rec): (&mut Vec<f64>, &mut UnitRecord),
     counters: &mut Counters,
 ) {
     let g = &scene.sensors[unit.group as usize];
@@ -110,6 +132,8 @@ fn run_unit(
     let inv_bins = 1.0 / bins as f64;
     sums.clear();
     sums.resize(bins, 0.0);
+    rec.start(bins, &unit);
+    let all_weights = rec.wants_weights();
     let replicate = unit.replicate() as u64;
     let base = unit.replicate_offset();
     let tracer = Tracer {
@@ -134,8 +158,10 @@ fn run_unit(
                 &mut sampler,
                 scratch,
                 counters,
-                &mut |bin, v| {
-                    sums[bin as usize] += v;
+                all_weights,
+                &mut |c| {
+                    sums[c.bin as usize] += c.value;
+                    rec.record(it, c);
                 },
             );
         }
@@ -145,6 +171,7 @@ fn run_unit(
     for a in sums.iter_mut() {
         *a *= inv_bins;
     }
+    rec.finish(inv_bins);
 }
 
 /// A round's per-unit sums are collected and then merged when they fit in
@@ -173,11 +200,20 @@ fn run_round(
         .iter()
         .map(|u| scene.sensors[u.group as usize].bins() as usize)
         .sum();
+    // The diagnostics' counts and maxima do not depend on the order units
+    // add to them: one lock per group (taken once per unit).
+    let totals: Vec<Mutex<Totals>> = groups
+        .iter_mut()
+        .map(|g| Mutex::new(std::mem::take(&mut g.record.totals)))
+        .collect();
     let counters = if size <= COLLECT_LIMIT {
-        run_by_unit(scene, settings, plan, groups)
+        run_by_unit(scene, settings, plan, groups, &totals)
     } else {
-        run_by_replicate(scene, settings, plan, groups)
+        run_by_replicate(scene, settings, plan, groups, &totals)
     };
+    for (g, t) in groups.iter_mut().zip(totals) {
+        g.record.totals = t.into_inner().unwrap_or_else(|e| e.into_inner());
+    }
     for u in plan {
         groups[u.group as usize].tally.count(u.replicate(), u.count);
     }
@@ -197,60 +233,85 @@ fn add_unit(row: &mut [f64], sums: &[f64]) {
     }
 }
 
+/// Add a unit's counts and maxima into its group's (under the lock).
+fn add_totals(totals: &Mutex<Totals>, rec: &UnitRecord) {
+    totals.lock().unwrap_or_else(|e| e.into_inner()).add(rec);
+}
+
 /// [`run_round`] unit by unit, merged in plan (= unit) order.
 fn run_by_unit(
     scene: &Scene,
     settings: &Settings,
     plan: &[Unit],
     groups: &mut [GroupResult],
+    totals: &[Mutex<Totals>],
 ) -> Vec<Counters> {
-    let results: Vec<(Vec<f64>, Counters)> = plan
+    type Out = (Vec<f64>, Option<Vec<f64>>, Counters);
+    let results: Vec<Out> = plan
         .par_iter()
-        .map_init(Scratch::default, |scratch, &u| {
-            let (mut sums, mut counters) = (Vec::new(), Counters::default());
-            run_unit(scene, settings, u, scratch, &mut sums, &mut counters);
-            (sums, counters)
-        })
+        .map_init(
+            || (Scratch::default(), UnitRecord::default()),
+            |(scratch, rec), &u| {
+                let (mut sums, mut counters) = (Vec::new(), Counters::default());
+                run_unit(scene, settings, u, scratch, (&mut sums, rec), &mut counters);
+                add_totals(&totals[u.group as usize], rec);
+                (sums, rec.take_shares(), counters)
+            },
+        )
         .collect();
     plan.iter()
         .zip(results)
-        .map(|(u, (sums, counters))| {
-            add_unit(groups[u.group as usize].tally.row_mut(u.replicate()), &sums);
+        .map(|(u, (sums, shares, counters))| {
+            let g = &mut groups[u.group as usize];
+            add_unit(g.tally.row_mut(u.replicate()), &sums);
+            if let Some(sh) = shares {
+                diagnostics::add_shares(&mut g.record.shares, &sh);
+            }
             counters
         })
         .collect()
 }
 
-/// [`run_round`] as one task per (group, replicate).
+/// [`run_round`] as one task per (group, replicate); the task of
+/// replicate 0 also adds its units' shares, in unit order.
 fn run_by_replicate(
     scene: &Scene,
     settings: &Settings,
     plan: &[Unit],
     groups: &mut [GroupResult],
+    totals: &[Mutex<Totals>],
 ) -> Vec<Counters> {
     let mut chains: Vec<Vec<Unit>> = vec![Vec::new(); groups.len() * REPLICATES];
     for u in plan {
         chains[u.group as usize * REPLICATES + u.replicate()].push(*u);
     }
-    let mut tasks: Vec<(&mut [f64], Vec<Unit>)> = Vec::new();
+    type Task<'a> = (&'a mut [f64], Option<&'a mut [f64]>, Vec<Unit>);
+    let mut tasks: Vec<Task> = Vec::new();
     let mut chains = chains.into_iter();
     for g in groups.iter_mut() {
+        let mut shares = Some(&mut g.record.shares[..]);
         for row in g.tally.rows_mut() {
             let units = chains.next().unwrap_or_default();
+            // Rows come in replicate order: the first takes the shares.
+            let sh = shares.take();
             if !units.is_empty() {
-                tasks.push((row, units));
+                tasks.push((row, sh, units));
             }
         }
     }
     tasks
         .into_par_iter()
         .map_init(
-            || (Scratch::default(), Vec::new()),
-            |(scratch, sums), (row, units)| {
+            || (Scratch::default(), Vec::new(), UnitRecord::default()),
+            |(scratch, sums, rec), (row, mut shares, units)| {
                 let mut counters = Counters::default();
                 for u in units {
-                    run_unit(scene, settings, u, scratch, sums, &mut counters);
+                    run_unit(scene, settings, u, scratch, (sums, rec), &mut counters);
                     add_unit(row, sums);
+                    add_totals(&totals[u.group as usize], rec);
+                    if let (Some(to), Some(from)) = (shares.as_deref_mut(), rec.shares()) {
+                        diagnostics::add_shares(to, from);
+                    }
                 }
                 counters
             },
@@ -258,15 +319,21 @@ fn run_by_replicate(
         .collect()
 }
 
-/// Whether every measurement of a group meets the error target.
-fn converged(t: &Tally, stop: &Stop) -> bool {
+/// Whether every measurement of a group meets the error target, with an
+/// error bar that can be trusted: a measurement the verdict of [`trust`]
+/// flags holds the group back (its σ says nothing yet).
+fn converged(g: &GroupResult, stop: &Stop) -> bool {
+    let t = &g.tally;
     let Some(e) = stop.rel_error else {
         return false;
     };
     if t.n < MIN_ITERATIONS_FOR_ERROR_RULE || t.replicates_filled() < REPLICATES {
         return false;
     }
-    (0..t.bins()).all(|i| t.std_error(i) <= e * t.mean(i).abs() + stop.abs_error)
+    (0..t.bins()).all(|i| {
+        t.std_error(i) <= e * t.mean(i).abs() + stop.abs_error
+            && trust::judge(t, &g.record, i).problems.is_empty()
+    })
 }
 
 /// Run the estimator over every sensor group. `progress` is called after
@@ -283,9 +350,11 @@ pub fn run(
     let mut groups: Vec<GroupResult> = scene
         .sensors
         .iter()
-        .map(|g| GroupResult {
-            tally: Tally::new(g.bins() as usize),
-            unreachable: reach::unreachable(scene, g, &settings.estimator),
+        .map(|g| {
+            GroupResult::new(
+                g.bins() as usize,
+                reach::unreachable(scene, g, &settings.estimator),
+            )
         })
         .collect();
     let mut counters = Counters::default();
@@ -320,8 +389,8 @@ pub fn run(
         let round_time = t0.elapsed().as_secs_f64();
         for gi in 0..ngroups {
             if active[gi] {
-                let t = &groups[gi].tally;
-                if target.is_some_and(|n| t.n >= n) || converged(t, &stop) {
+                let g = &groups[gi];
+                if target.is_some_and(|n| g.tally.n >= n) || converged(g, &stop) {
                     active[gi] = false;
                 }
             }
@@ -393,10 +462,7 @@ mod tests {
             scene
                 .sensors
                 .iter()
-                .map(|g| GroupResult {
-                    tally: Tally::new(g.bins() as usize),
-                    unreachable: None,
-                })
+                .map(|g| GroupResult::new(g.bins() as usize, None))
                 .collect()
         };
         // Two rounds of 64 units per group, planned as the run loop plans
@@ -412,16 +478,32 @@ mod tests {
             let done: Vec<Option<u64>> = per.iter().map(|p| Some(round * 64 * p)).collect();
             let plan = plan_round(&done, &per, 64, None);
             assert_eq!(plan.len(), 64 * per.len());
-            let ca = run_by_unit(&scene, &settings, &plan, &mut a);
-            let cb = run_by_replicate(&scene, &settings, &plan, &mut b);
+            let locks = |g: &mut [GroupResult]| -> Vec<Mutex<Totals>> {
+                g.iter_mut()
+                    .map(|g| Mutex::new(std::mem::take(&mut g.record.totals)))
+                    .collect()
+            };
+            let (la, lb) = (locks(&mut a), locks(&mut b));
+            let ca = run_by_unit(&scene, &settings, &plan, &mut a, &la);
+            let cb = run_by_replicate(&scene, &settings, &plan, &mut b, &lb);
+            for (g, t) in a.iter_mut().zip(la).chain(b.iter_mut().zip(lb)) {
+                g.record.totals = t.into_inner().expect("no panic");
+            }
             let total = |c: &[Counters]| c.iter().map(|c| c.rays).sum::<u64>();
             assert_eq!(total(&ca), total(&cb));
             assert!(total(&ca) > 0);
         }
         for (ga, gb) in a.iter().zip(&b) {
-            let bits = |t: &Tally| t.sums.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&ga.tally), bits(&gb.tally));
+            let bits = |t: &[f64]| t.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ga.tally.sums), bits(&gb.tally.sums));
             assert!(ga.tally.sums.iter().any(|&x| x != 0.0));
+            // The diagnostics too: counts, maxima and the shares.
+            let (ra, rb) = (&ga.record, &gb.record);
+            assert_eq!(ra.totals.nonzero, rb.totals.nonzero);
+            assert_eq!(ra.totals.counts, rb.totals.counts);
+            assert_eq!(bits(&ra.totals.top), bits(&rb.totals.top));
+            assert_eq!(bits(&ra.shares), bits(&rb.shares));
+            assert!(ra.totals.nonzero.iter().any(|&x| x > 0));
         }
     }
 }

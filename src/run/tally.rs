@@ -59,6 +59,12 @@ impl Tally {
         self.bins
     }
 
+    /// The sums of bin `i`, replicate by replicate (the diagnostics of
+    /// `run/trust.rs` read them).
+    pub fn replicate_sums(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
+        (0..REPLICATES).map(move |r| self.sums[r * self.bins + i])
+    }
+
     /// Number of replicates that have samples.
     pub fn replicates_filled(&self) -> usize {
         self.counts.iter().filter(|&&c| c > 0).count()

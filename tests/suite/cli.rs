@@ -137,9 +137,12 @@ fn csv_output_has_a_header_and_one_row_per_bin() {
     assert!(o.status.success());
     let out = text(&o.stdout);
     let lines: Vec<&str> = out.lines().collect();
-    assert_eq!(lines[0], "sensor,bin,value,std_error,unit,samples,status");
+    assert_eq!(
+        lines[0],
+        "sensor,bin,value,std_error,unit,samples,status,reason"
+    );
     assert_eq!(lines.len(), 20);
-    assert!(lines[1].starts_with("floor,0,") && lines[1].ends_with(",32,ok"));
+    assert!(lines[1].starts_with("floor,0,") && lines[1].ends_with(",32,ok,"));
 }
 
 #[test]

@@ -1,0 +1,287 @@
+//! What the run records, besides the replicate sums, to tell whether an
+//! error bar can be trusted (docs/physics.md, "Diagnostics"; the verdict
+//! itself is `run/trust.rs`).
+//!
+//! Per bin: how many iterations contributed anything, and the [`TOP`]
+//! largest iteration totals (one *sample* is one iteration's total for
+//! the bin, the quantity the estimate averages, docs/theory.md §8), whose
+//! spread estimates the tail of the samples' distribution (Hill 1975). Per bin and per
+//! strategy (s, t) of paths of at most [`WEIGHED_MAX_VERTICES`] vertices:
+//! how many contributions the strategy made, and, in the iterations of
+//! replicate 0, the part of the bin's value that MIS hands to it from the
+//! paths the *other* strategies sampled. For a path x sampled by strategy j
+//! with weight w_j, the part w_j w_k f/p_j is what the combination would
+//! have credited to strategy k had k sampled x; its expectation summed over
+//! j ≠ k is ∫ w_k (1 − w_k) f, a lower bound of strategy k's expected share
+//! ∫ w_k f (Veach 1997 §9.2: E_j[w_k f/p_j] = ∫ w_k f where p_j > 0). A
+//! strategy that holds such a share and has never contributed is a part of
+//! the value the error bar cannot see (issue 11's 1° meter).
+//!
+//! Everything here is an integer count, a maximum, or a sum over the units
+//! of replicate 0 taken in unit order, so the record is the same for any
+//! thread count.
+
+use super::plan::Unit;
+use crate::estimator::{Contribution, WEIGHED_MAX_VERTICES};
+
+/// Largest samples kept per bin.
+pub const TOP: usize = 8;
+
+/// Strategies followed one by one: every (s, t) with 2 ≤ s + t ≤
+/// [`WEIGHED_MAX_VERTICES`].
+pub const TRACKED: usize = 12;
+
+/// The index of strategy (s, t) among the [`TRACKED`] ones: paths of n = s
+/// + t vertices come in order of n, then of s.
+#[inline]
+pub fn strategy_index(s: usize, t: usize) -> Option<usize> {
+    let n = s + t;
+    (2..=WEIGHED_MAX_VERTICES)
+        .contains(&n)
+        .then(|| n * (n + 1) / 2 - 3 + s)
+}
+
+/// The strategy (s, t) of a [`strategy_index`].
+pub fn strategy_of(k: usize) -> (usize, usize) {
+    let mut n = 2;
+    while (n + 1) * (n + 2) / 2 - 3 <= k {
+        n += 1;
+    }
+    let s = k + 3 - n * (n + 1) / 2;
+    (s, n - s)
+}
+
+/// The record of one unit, filled in the hot loop (reused from unit to
+/// unit: nothing is allocated per path).
+#[derive(Default)]
+pub struct UnitRecord {
+    /// Per bin: 1 + the iteration whose total `current` holds (0: none yet).
+    tag: Vec<u64>,
+    /// Per bin: the total of the iteration `tag` names, so far.
+    current: Vec<f64>,
+    nonzero: Vec<u64>,
+    /// Per bin × [`TOP`]: the largest |iteration totals|, in decreasing
+    /// order (0 where fewer were seen).
+    top: Vec<f64>,
+    /// Per bin × strategy: contributions (saturating).
+    counts: Vec<u16>,
+    /// Per bin × strategy: the delegated shares (replicate 0 units only).
+    shares: Vec<f64>,
+    with_shares: bool,
+}
+
+impl UnitRecord {
+    /// Start a unit of a group with `bins` bins; `unit` decides whether
+    /// shares are recorded (replicate 0).
+    pub fn start(&mut self, bins: usize, unit: &Unit) {
+        self.with_shares = records_shares(unit);
+        for (v, x) in [(&mut self.tag, 0u64), (&mut self.nonzero, 0)] {
+            v.clear();
+            v.resize(bins, x);
+        }
+        self.current.clear();
+        self.current.resize(bins, 0.0);
+        self.top.clear();
+        self.top.resize(bins * TOP, 0.0);
+        self.counts.clear();
+        self.counts.resize(bins * TRACKED, 0);
+        self.shares.clear();
+        if self.with_shares {
+            self.shares.resize(bins * TRACKED, 0.0);
+        }
+    }
+
+    /// Whether this unit wants the weights of every strategy.
+    pub fn wants_weights(&self) -> bool {
+        self.with_shares
+    }
+
+    /// Record contribution `c` of iteration `it`.
+    #[inline]
+    pub fn record(&mut self, it: u64, c: &Contribution) {
+        let b = c.bin as usize;
+        let tag = it + 1;
+        if self.tag[b] == tag {
+            self.current[b] += c.value;
+        } else {
+            self.close(b);
+            self.tag[b] = tag;
+            self.current[b] = c.value;
+        }
+        if let Some(k) = strategy_index(c.s, c.t) {
+            let i = b * TRACKED + k;
+            self.counts[i] = self.counts[i].saturating_add(1);
+            if self.with_shares && !c.weights.is_empty() {
+                self.delegate(b, c);
+            }
+        }
+    }
+
+    /// The shares of contribution `c` that MIS credits to the other
+    /// strategies of its path: value · w_k.
+    #[cold]
+    fn delegate(&mut self, b: usize, c: &Contribution) {
+        let n = c.s + c.t;
+        for (sp, &w) in c.weights.iter().enumerate() {
+            if sp != c.s && w > 0.0 {
+                if let Some(k) = strategy_index(sp, n - sp) {
+                    self.shares[b * TRACKED + k] += c.value * w;
+                }
+            }
+        }
+    }
+
+    /// Close bin `b`'s current iteration total.
+    #[inline]
+    fn close(&mut self, b: usize) {
+        if self.tag[b] != 0 {
+            let x = self.current[b];
+            if x != 0.0 {
+                self.nonzero[b] += 1;
+                insert_top(&mut self.top[b * TOP..(b + 1) * TOP], x.abs());
+            }
+        }
+    }
+
+    /// End the unit: close every bin and divide by the bin count, as the
+    /// sums are.
+    pub fn finish(&mut self, inv_bins: f64) {
+        for b in 0..self.tag.len() {
+            self.close(b);
+            self.tag[b] = 0;
+        }
+        for x in self.top.iter_mut().chain(self.shares.iter_mut()) {
+            *x *= inv_bins;
+        }
+    }
+
+    /// The unit's shares (replicate 0 units), to be merged in unit order.
+    pub fn take_shares(&mut self) -> Option<Vec<f64>> {
+        self.with_shares.then(|| std::mem::take(&mut self.shares))
+    }
+
+    /// The unit's shares, borrowed (replicate 0 units).
+    pub fn shares(&self) -> Option<&[f64]> {
+        self.with_shares.then_some(&self.shares[..])
+    }
+}
+
+/// Whether a unit records delegated shares: those of replicate 0, a fixed
+/// subset (1/32 of the iterations) so that the explicit weights of every
+/// strategy cost little, and one whose units are merged in unit order
+/// however the round runs.
+#[inline]
+pub fn records_shares(unit: &Unit) -> bool {
+    unit.replicate() == 0
+}
+
+/// The record of a group: counts and maxima of all its units, shares of
+/// its replicate-0 units.
+#[derive(Clone, Debug, Default)]
+pub struct Record {
+    /// Counts and maxima.
+    pub totals: Totals,
+    /// Per bin × strategy ([`strategy_index`]): Σ value · w_k over the
+    /// replicate-0 contributions of the other strategies (divided by the
+    /// bin count).
+    pub shares: Vec<f64>,
+}
+
+/// The part of a [`Record`] that any unit adds to, in any order.
+#[derive(Clone, Debug, Default)]
+pub struct Totals {
+    /// Per bin: iterations whose total was non-zero.
+    pub nonzero: Vec<u64>,
+    /// Per bin × [`TOP`]: the largest |iteration totals| in decreasing
+    /// order (already divided by the bin count, like the sums).
+    pub top: Vec<f64>,
+    /// Per bin × strategy ([`strategy_index`]): non-zero contributions.
+    pub counts: Vec<u32>,
+}
+
+impl Record {
+    /// An empty record over `bins` bins.
+    pub fn new(bins: usize) -> Self {
+        Record {
+            totals: Totals {
+                nonzero: vec![0; bins],
+                top: vec![0.0; bins * TOP],
+                counts: vec![0; bins * TRACKED],
+            },
+            shares: vec![0.0; bins * TRACKED],
+        }
+    }
+}
+
+impl Totals {
+    /// Add a unit's counts and maxima (any order gives the same result).
+    pub fn add(&mut self, u: &UnitRecord) {
+        for (a, b) in self.nonzero.iter_mut().zip(&u.nonzero) {
+            *a += b;
+        }
+        for (a, b) in self.top.chunks_mut(TOP).zip(u.top.chunks(TOP)) {
+            for &x in b.iter().take_while(|&&x| x > 0.0) {
+                insert_top(a, x);
+            }
+        }
+        for (a, &b) in self.counts.iter_mut().zip(&u.counts) {
+            *a = a.saturating_add(u32::from(b));
+        }
+    }
+}
+
+/// Insert `x` into `top`, kept in decreasing order, if it is among the
+/// largest (the multiset of the largest values does not depend on the
+/// order of insertion).
+#[inline]
+fn insert_top(top: &mut [f64], x: f64) {
+    let last = top.len() - 1;
+    if x <= top[last] {
+        return;
+    }
+    let mut i = last;
+    while i > 0 && top[i - 1] < x {
+        top[i] = top[i - 1];
+        i -= 1;
+    }
+    top[i] = x;
+}
+
+/// Add a replicate-0 unit's shares into a group's (in unit order).
+pub fn add_shares(shares: &mut [f64], unit: &[f64]) {
+    for (a, b) in shares.iter_mut().zip(unit) {
+        *a += b;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strategy_indices_are_dense_and_invertible() {
+        let mut seen = [false; TRACKED];
+        for n in 2..=WEIGHED_MAX_VERTICES {
+            for s in 0..=n {
+                let k = strategy_index(s, n - s).expect("tracked");
+                assert!(!seen[k]);
+                seen[k] = true;
+                assert_eq!(strategy_of(k), (s, n - s));
+            }
+        }
+        assert!(seen.iter().all(|&x| x));
+        assert_eq!(strategy_index(1, 0), None);
+        assert_eq!(strategy_index(3, 2), None);
+    }
+
+    #[test]
+    fn the_largest_samples_are_kept_in_any_order() {
+        let xs = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0, 5.0, 3.0, 5.0];
+        let mut a = [0.0; TOP];
+        let mut b = [0.0; TOP];
+        xs.iter().for_each(|&x| insert_top(&mut a, x));
+        xs.iter().rev().for_each(|&x| insert_top(&mut b, x));
+        assert_eq!(a, b);
+        assert_eq!(a, [9.0, 6.0, 5.0, 5.0, 5.0, 4.0, 3.0, 3.0]);
+    }
+}
