@@ -16,8 +16,9 @@
 //! - one replicate mean lies more than [`OUTLIER_Z`] standard deviations
 //!   of the replicate means from the others (Grubbs' statistic; at most
 //!   (R − 1)/√R = 5.48 for R = 32, below 4.5 with probability 1 − 10⁻⁵
-//!   for normal replicate means): a rare large event that the other
-//!   replicates have not drawn;
+//!   for normal replicate means) and holds more than [`OUTLIER_SHARE`] of
+//!   the value: a rare large event that the other replicates have not
+//!   drawn;
 //! - an MIS strategy of a short path holds an estimated share of the value
 //!   larger than σ and has contributed nothing, or so rarely that its
 //!   share cannot be in σ: the error bar cannot see that share (Veach 1997
@@ -53,6 +54,11 @@ pub const TAIL_MIN_SAMPLES: u64 = 200;
 /// Grubbs' statistic of the replicate means above which one replicate is
 /// an outlier.
 pub const OUTLIER_Z: f64 = 4.5;
+
+/// The share of the outlier replicate above which it is reported: three
+/// times the fair 1/R (a replicate 4.5 standard deviations out that holds
+/// 4 % of the value is a tail of the replicate means, not one event).
+pub const OUTLIER_SHARE: f64 = 3.0 / 32.0;
 
 /// Strategies with fewer contributions than this are checked for a share
 /// that σ cannot hold.
@@ -282,7 +288,7 @@ pub fn judge(t: &Tally, r: &Record, bin: usize) -> Verdict {
             problems.push(Problem::HeavyTail(alpha, d.max_sample_share));
         }
     }
-    if d.max_replicate_z > OUTLIER_Z {
+    if d.max_replicate_z > OUTLIER_Z && d.max_replicate_share > OUTLIER_SHARE {
         problems.push(Problem::OneReplicate(
             d.max_replicate_share,
             d.max_replicate_z,

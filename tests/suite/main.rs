@@ -13,6 +13,7 @@ mod cli;
 mod defocus;
 mod estimators;
 mod exact_values;
+mod flags;
 mod geometry;
 mod gltf;
 mod gltf_errors;

@@ -5,3 +5,4 @@ pub mod geometry;
 pub mod gltf_builder;
 pub mod gltf_files;
 pub mod input;
+pub mod scenes;
