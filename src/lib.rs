@@ -18,6 +18,7 @@ pub mod output;
 pub mod run;
 pub mod scene;
 pub mod sensor;
+pub mod tradeoff;
 pub mod validate;
 
 pub use scene::{load_files, load_texts};

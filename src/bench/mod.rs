@@ -6,8 +6,10 @@
 //!   estimator and sampler: paths/s, rays/s and the efficiency
 //!   1/(σ_rel² t).
 //! - [`camera`]: the Cornell-box camera, throughput and equal-time error.
+//! - [`coverage`]: how often the error bars cover the analytic values.
 
 mod camera;
+pub mod coverage;
 
 pub use camera::{camera, cornell_camera, image_error, ImageError};
 

@@ -23,6 +23,20 @@ pub(super) struct BenchArgs {
     /// Camera benchmark: seconds per equal-time run.
     #[arg(long, default_value_t = 20.0)]
     seconds: f64,
+    /// Measure coverage instead: every analytic case with every estimator,
+    /// --replications seeds each; the fraction of 68/95/99 % intervals
+    /// that hold the exact value (docs/validation.md, "Coverage").
+    #[arg(long)]
+    coverage: bool,
+    /// Coverage: runs (seeds) per case and estimator.
+    #[arg(long, default_value_t = 100)]
+    replications: u64,
+    /// Coverage: multiply every case's iteration count by this.
+    #[arg(long, default_value_t = 0.01)]
+    scale: f64,
+    /// Coverage: repository root holding scenes/analytic and sensors/analytic.
+    #[arg(long, default_value = ".")]
+    root: std::path::PathBuf,
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
@@ -37,6 +51,12 @@ pub(super) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
             ));
         }
     }
+    if a.coverage {
+        check_positive("--scale", Some(a.scale))?;
+        if a.replications == 0 {
+            return Err(usage("--replications: expected at least 1".into()));
+        }
+    }
     let pool = pool(a.threads)?;
     let mut out = Stdout::new();
     let open = out.line(&format!(
@@ -47,7 +67,10 @@ pub(super) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     if open {
         let mut line = |l: String| out.line(&l);
         pool.install(|| {
-            if a.camera {
+            if a.coverage {
+                crate::bench::coverage::coverage(&a.root, a.replications, a.scale, &mut line)
+                    .map(|_| ())
+            } else if a.camera {
                 crate::bench::camera(a.resolution, 128, a.reference_spp, a.seconds, &mut line)
             } else {
                 crate::bench::sensors(a.spp, &mut line)

@@ -4,10 +4,12 @@
 //!
 //! - [`run`]: `radsense run`, the measurement vector.
 //! - [`validate`]: `radsense validate`, the analytic cases.
-//! - [`bench`]: `radsense bench`, throughput and efficiency.
+//! - [`bench`]: `radsense bench`, throughput and efficiency (and coverage).
+//! - [`tradeoff`]: `radsense tradeoff`, the speed–accuracy trade.
 
 mod bench;
 mod run;
+mod tradeoff;
 mod validate;
 
 use crate::scene::InputError;
@@ -33,6 +35,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Run the analytic cases with every estimator and print the validation table.
     Validate(validate::ValidateArgs),
+    /// Measure the speed-accuracy trade of every estimator on a scene: CSV and SVG plots.
+    Tradeoff(tradeoff::TradeoffArgs),
 }
 
 /// A failure with its exit code.
@@ -167,6 +171,7 @@ pub fn main_from_env() -> i32 {
         Command::Run(a) => run::cmd_run(a),
         Command::Bench(a) => bench::cmd_bench(a),
         Command::Validate(a) => validate::cmd_validate(a),
+        Command::Tradeoff(a) => tradeoff::cmd_tradeoff(a),
     };
     match r {
         Ok(()) => 0,
