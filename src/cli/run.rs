@@ -20,6 +20,8 @@ enum EstimatorArg {
     Bdpt,
     Path,
     Light,
+    /// Pilot runs of each, then the most efficient per sensor group.
+    Auto,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -60,7 +62,8 @@ pub(super) struct RunArgs {
     /// With --rel-error: a standard error at most this (in the measurement's unit) also counts as converged.
     #[arg(long, default_value_t = 0.0)]
     abs_error: f64,
-    /// Estimator: all BDPT strategies, or the path- or light-tracing subset.
+    /// Estimator: all BDPT strategies, the path- or light-tracing subset, or
+    /// auto (short pilots of each, then the most efficient per sensor group).
     #[arg(long, value_enum, default_value = "bdpt")]
     estimator: EstimatorArg,
     /// MIS heuristic.
@@ -130,6 +133,12 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
         ));
     }
     let only = a.strategy.as_deref().map(parse_strategy).transpose()?;
+    if only.is_some() && matches!(a.estimator, EstimatorArg::Auto) {
+        return Err(usage(
+            "--strategy: not with --estimator auto (a single strategy is no estimator to choose)"
+                .into(),
+        ));
+    }
     let stop = Stop {
         spp: a.spp.or(if a.time.is_none() && a.rel_error.is_none() {
             Some(DEFAULT_SPP)
@@ -143,7 +152,7 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
     Ok(Settings {
         estimator: Estimator {
             strategies: match a.estimator {
-                EstimatorArg::Bdpt => Strategies::Bdpt,
+                EstimatorArg::Bdpt | EstimatorArg::Auto => Strategies::Bdpt,
                 EstimatorArg::Path => Strategies::Path,
                 EstimatorArg::Light => Strategies::Light,
             },
@@ -209,8 +218,9 @@ fn load(a: &RunArgs) -> Result<Loaded, Failure> {
     })
 }
 
-/// Run with a progress bar on a terminal.
-fn run_with_progress(scene: &Scene, settings: &Settings, show: bool) -> RunResult {
+/// Run with a progress bar on a terminal (`auto`: with the estimator
+/// chosen per group by pilots, which swaps the scene's groups in turn).
+fn run_with_progress(scene: &mut Scene, settings: &Settings, show: bool, auto: bool) -> RunResult {
     let bar = show.then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -221,14 +231,19 @@ fn run_with_progress(scene: &Scene, settings: &Settings, show: bool) -> RunResul
         );
         b
     });
-    let result = run::run(scene, settings, &mut |frac, elapsed| {
+    let mut progress = |frac: Option<f64>, elapsed: f64| {
         if let Some(b) = &bar {
             match frac {
                 Some(f) => b.set_position((f * 1000.0) as u64),
                 None => b.set_message(format!("{elapsed:.1} s")),
             }
         }
-    });
+    };
+    let result = if auto {
+        run::auto::run_auto(scene, settings, &mut progress)
+    } else {
+        run::run(scene, settings, &mut progress)
+    };
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -310,7 +325,7 @@ fn write_outputs(
 
 pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let settings = settings(&a)?;
-    let loaded = load(&a)?;
+    let mut loaded = load(&a)?;
     for w in &loaded.scene.warnings {
         eprintln!("radsense: warning: {w}");
     }
@@ -323,6 +338,8 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .map_err(usage)?;
     let pool = pool(a.threads)?;
     let show_progress = !a.quiet && std::io::stderr().is_terminal();
-    let result = pool.install(|| run_with_progress(&loaded.scene, &settings, show_progress));
+    let auto = matches!(a.estimator, EstimatorArg::Auto);
+    let result =
+        pool.install(|| run_with_progress(&mut loaded.scene, &settings, show_progress, auto));
     write_outputs(&a, &loaded, &settings, &result, previews.as_deref())
 }

@@ -240,14 +240,24 @@ impl Tracer<'_> {
         let mut emit = |b: u32, v: f64, s: usize, t: usize, counters: &mut Counters| {
             if v.is_finite() {
                 if v != 0.0 {
-                    let all = weights.borrow();
-                    splat(&Contribution {
-                        bin: b,
-                        value: v,
-                        s,
-                        t,
-                        weights: &all.out,
-                    });
+                    if all_weights {
+                        let all = weights.borrow();
+                        splat(&Contribution {
+                            bin: b,
+                            value: v,
+                            s,
+                            t,
+                            weights: &all.out,
+                        });
+                    } else {
+                        splat(&Contribution {
+                            bin: b,
+                            value: v,
+                            s,
+                            t,
+                            weights: &[],
+                        });
+                    }
                 }
             } else {
                 counters.nonfinite += 1;

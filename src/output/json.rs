@@ -105,7 +105,17 @@ struct Report<'a> {
     nonfinite_samples: u64,
     truncated_paths: u64,
     notes: Vec<String>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    auto: Vec<AutoJson>,
     measurements: Measurements<'a>,
+}
+
+/// One entry of the `auto` array (`--estimator auto`).
+#[derive(Serialize)]
+struct AutoJson {
+    sensor: String,
+    estimator: &'static str,
+    efficiency: serde_json::Map<String, serde_json::Value>,
 }
 
 /// Write the JSON measurement vector to `w` (pretty-printed, one
@@ -117,17 +127,35 @@ pub fn write_json(
     result: &RunResult,
     rows: &[Row],
 ) -> io::Result<()> {
+    let mut settings_out = settings_json(settings);
+    if !result.auto.is_empty() {
+        settings_out.estimator = "auto";
+    }
+    let auto = result
+        .auto
+        .iter()
+        .map(|c| AutoJson {
+            sensor: c.sensor.clone(),
+            estimator: c.estimator.name(),
+            efficiency: c
+                .efficiency
+                .iter()
+                .map(|(s, e)| (s.name().to_string(), serde_json::json!(e)))
+                .collect(),
+        })
+        .collect();
     let report = Report {
         radsense: env!("CARGO_PKG_VERSION"),
         scene: src.scene,
         sensors: src.sensors,
-        settings: settings_json(settings),
+        settings: settings_out,
         time_s: result.time_s,
         paths: result.paths,
         rays: result.counters.rays,
         nonfinite_samples: result.counters.nonfinite,
         truncated_paths: result.counters.truncated,
         notes: notes(settings, result),
+        auto,
         measurements: Measurements(rows),
     };
     serde_json::to_writer_pretty(&mut *w, &report)?;

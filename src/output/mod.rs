@@ -15,7 +15,7 @@ pub use file::{partial_path, write_atomically, write_atomically_with};
 pub use json::{settings_json, write_json};
 pub use table::write_table;
 
-use crate::run::trust::{self, Problem, Verdict};
+use crate::run::trust::{self, Verdict};
 use crate::run::{RunResult, Settings};
 use crate::scene::Scene;
 
@@ -91,7 +91,7 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
             let verdict = reachable.then(|| {
                 let mut v = trust::judge(&r.tally, &r.record, b);
                 for (_, why) in r.flags.iter().filter(|(fb, _)| *fb as usize == b) {
-                    v.problems.push(Problem::Other(why.clone()));
+                    v.problems.push(why.clone());
                 }
                 v
             });

@@ -18,9 +18,27 @@ pub fn write_table(
         env!("CARGO_PKG_VERSION"),
         src.scene,
         src.sensors,
-        settings.estimator.strategies.name(),
+        if result.auto.is_empty() {
+            settings.estimator.strategies.name()
+        } else {
+            "auto"
+        },
         settings.seed
     )?;
+    for c in &result.auto {
+        let eff: Vec<String> = c
+            .efficiency
+            .iter()
+            .map(|(s, e)| format!("{} {e:.3e}", s.name()))
+            .collect();
+        writeln!(
+            s,
+            "auto: {} -> {} (pilot efficiency 1/(σ_rel² t) [1/s]: {})",
+            c.sensor,
+            c.estimator.name(),
+            eff.join(", ")
+        )?;
+    }
     let w = rows
         .iter()
         .map(|r| r.sensor.len())

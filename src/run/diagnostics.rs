@@ -7,8 +7,9 @@
 //! the bin, the quantity the estimate averages, docs/theory.md §8), whose
 //! spread estimates the tail of the samples' distribution (Hill 1975). Per bin and per
 //! strategy (s, t) of paths of at most [`WEIGHED_MAX_VERTICES`] vertices:
-//! how many contributions the strategy made, and, in the iterations of
-//! replicate 0, the part of the bin's value that MIS hands to it from the
+//! how many contributions the strategy made, and, in a fixed subset of the
+//! units of replicate 0 ([`records_shares`]), the part of the bin's value
+//! that MIS hands to it from the
 //! paths the *other* strategies sampled. For a path x sampled by strategy j
 //! with weight w_j, the part w_j w_k f/p_j is what the combination would
 //! have credited to strategy k had k sampled x; its expectation summed over
@@ -30,6 +31,11 @@ pub const TOP: usize = 8;
 /// Strategies followed one by one: every (s, t) with 2 ≤ s + t ≤
 /// [`WEIGHED_MAX_VERTICES`].
 pub const TRACKED: usize = 12;
+
+/// Per bin, the shares hold one slot per tracked strategy and, last, the
+/// sum of every contribution of the same units (what the shares are
+/// fractions of).
+pub const SHARE_STRIDE: usize = TRACKED + 1;
 
 /// The index of strategy (s, t) among the [`TRACKED`] ones: paths of n = s
 /// + t vertices come in order of n, then of s.
@@ -87,7 +93,7 @@ impl UnitRecord {
         self.counts.resize(bins * TRACKED, 0);
         self.shares.clear();
         if self.with_shares {
-            self.shares.resize(bins * TRACKED, 0.0);
+            self.shares.resize(bins * SHARE_STRIDE, 0.0);
         }
     }
 
@@ -108,6 +114,9 @@ impl UnitRecord {
             self.tag[b] = tag;
             self.current[b] = c.value;
         }
+        if self.with_shares {
+            self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
+        }
         if let Some(k) = strategy_index(c.s, c.t) {
             let i = b * TRACKED + k;
             self.counts[i] = self.counts[i].saturating_add(1);
@@ -125,7 +134,7 @@ impl UnitRecord {
         for (sp, &w) in c.weights.iter().enumerate() {
             if sp != c.s && w > 0.0 {
                 if let Some(k) = strategy_index(sp, n - sp) {
-                    self.shares[b * TRACKED + k] += c.value * w;
+                    self.shares[b * SHARE_STRIDE + k] += c.value * w;
                 }
             }
         }
@@ -166,14 +175,20 @@ impl UnitRecord {
     }
 }
 
-/// Whether a unit records delegated shares: those of replicate 0, a fixed
-/// subset (1/32 of the iterations) so that the explicit weights of every
-/// strategy cost little, and one whose units are merged in unit order
-/// however the round runs.
+/// Whether a unit records delegated shares: every fourth unit of
+/// replicate 0 (unit indices 0, 128, 256, …), a fixed subset of 1/128 of
+/// the iterations once a run has 128 units, so that the explicit weights
+/// of every strategy cost little (docs/performance.md), and one whose
+/// units are merged in unit order however the round runs (replicate 0's
+/// units run in order in one task, or are merged in plan order).
 #[inline]
 pub fn records_shares(unit: &Unit) -> bool {
-    unit.replicate() == 0
+    unit.index.is_multiple_of(SHARE_UNITS)
 }
+
+/// One unit in this many records shares (a multiple of the replicate
+/// count, so that they all belong to replicate 0).
+pub const SHARE_UNITS: u64 = 4 * crate::run::tally::REPLICATES as u64;
 
 /// The record of a group: counts and maxima of all its units, shares of
 /// its replicate-0 units.
@@ -181,9 +196,10 @@ pub fn records_shares(unit: &Unit) -> bool {
 pub struct Record {
     /// Counts and maxima.
     pub totals: Totals,
-    /// Per bin × strategy ([`strategy_index`]): Σ value · w_k over the
-    /// replicate-0 contributions of the other strategies (divided by the
-    /// bin count).
+    /// Per bin × [`SHARE_STRIDE`]: for each strategy ([`strategy_index`])
+    /// Σ value · w_k over the contributions of the other strategies in the
+    /// units that record shares, then Σ value over all their
+    /// contributions (divided by the bin count).
     pub shares: Vec<f64>,
 }
 
@@ -208,7 +224,7 @@ impl Record {
                 top: vec![0.0; bins * TOP],
                 counts: vec![0; bins * TRACKED],
             },
-            shares: vec![0.0; bins * TRACKED],
+            shares: vec![0.0; bins * SHARE_STRIDE],
         }
     }
 }

@@ -7,7 +7,9 @@
 //! merged in unit order. So the output is bit-identical for any thread
 //! count, and for any stopping rule that ends at the same iteration count.
 
+pub mod auto;
 pub mod diagnostics;
+pub mod near;
 pub mod plan;
 pub mod reach;
 pub mod tally;
@@ -84,9 +86,10 @@ pub struct GroupResult {
     pub unreachable: Option<&'static str>,
     /// What tells whether the error bars can be trusted ([`trust`]).
     pub record: Record,
-    /// Reasons not to trust bins that come from outside the run (the
-    /// pilots of `--estimator auto`), as (bin, reason).
-    pub flags: Vec<(u32, String)>,
+    /// Reasons not to trust bins that the record cannot show: a point
+    /// sensor next to a surface under light tracing ([`near`]), the
+    /// pilots' disagreement of `--estimator auto`; as (bin, problem).
+    pub flags: Vec<(u32, trust::Problem)>,
 }
 
 impl GroupResult {
@@ -114,6 +117,9 @@ pub struct RunResult {
     pub time_s: f64,
     /// Light the estimator provably cannot sample in this scene (notes).
     pub partial_reach: Vec<String>,
+    /// Under `--estimator auto`: the estimator chosen for each group
+    /// ([`auto`]); empty otherwise.
+    pub auto: Vec<auto::Choice>,
 }
 
 /// Trace one unit, leaving the per-bin sums of its iteration totals
@@ -432,12 +438,23 @@ pub fn run(
         // rule is checked at the same iteration counts on every machine.
         round_units = (round_units * 2).min(MAX_ROUND_UNITS);
     }
+    for (g, r) in scene.sensors.iter().zip(groups.iter_mut()) {
+        if r.unreachable.is_some() {
+            continue;
+        }
+        for b in 0..g.bins() as usize {
+            if let Some(why) = near::near_surface(scene, g, &settings.estimator, b, r.tally.n) {
+                r.flags.push((b as u32, trust::Problem::NearSurface(why)));
+            }
+        }
+    }
     RunResult {
         groups,
         counters,
         paths,
         time_s: start.elapsed().as_secs_f64(),
         partial_reach: reach::partial(scene, &settings.estimator),
+        auto: Vec::new(),
     }
 }
 

@@ -26,7 +26,7 @@
 //! - fewer than [`MIN_REPLICATES`] replicates have samples (`--spp` below
 //!   that): σ then has fewer than 7 degrees of freedom.
 
-use super::diagnostics::{strategy_of, Record, TOP, TRACKED};
+use super::diagnostics::{strategy_of, Record, SHARE_STRIDE, TOP, TRACKED};
 use super::tally::Tally;
 use serde::Serialize;
 
@@ -108,12 +108,15 @@ pub enum Problem {
     Unsampled(usize, usize, f64, u32),
     /// Only this many replicates have samples.
     FewReplicates(usize),
+    /// A point sensor closer to a surface than light tracing's vertices
+    /// are apart (`run/near.rs`), in words.
+    NearSurface(String),
     /// A reason given from outside the run (`--estimator auto`'s pilots).
     Other(String),
 }
 
 /// The kinds of [`Problem`], in the order summaries list them.
-pub const KINDS: [&str; 8] = [
+pub const KINDS: [&str; 9] = [
     "no sample contributed",
     "too few samples contributed",
     "the value rests on one sample",
@@ -121,6 +124,7 @@ pub const KINDS: [&str; 8] = [
     "one replicate is an outlier (heavy tail)",
     "an MIS strategy holds part of the value and has contributed too rarely",
     "too few replicates",
+    "a point sensor next to a surface under light tracing",
     "estimators disagree",
 ];
 
@@ -135,7 +139,8 @@ impl Problem {
             Problem::OneReplicate(..) => 4,
             Problem::Unsampled(..) => 5,
             Problem::FewReplicates(_) => 6,
-            Problem::Other(_) => 7,
+            Problem::NearSurface(_) => 7,
+            Problem::Other(_) => 8,
         }
     }
 
@@ -185,7 +190,7 @@ impl Problem {
                 "only {r} of the 32 replicates have samples: the error bar has {} degrees of freedom",
                 r.saturating_sub(1)
             ),
-            Problem::Other(s) => s.clone(),
+            Problem::NearSurface(s) | Problem::Other(s) => s.clone(),
         }
     }
 }
@@ -253,7 +258,11 @@ pub fn judge(t: &Tally, r: &Record, bin: usize) -> Verdict {
     // contributions of similar size adds about A/√λ to σ; with c observed,
     // A > σ·max(1, 1.5√c) means c < λ/2.25 (for c ≥ 1; for c = 0 the share
     // is simply missing from σ): P(c < λ/2.25) < 2 % for λ ≥ 12.
-    let base = t.replicate_sums(bin).next().unwrap_or(0.0);
+    let base = r
+        .shares
+        .get(bin * SHARE_STRIDE + TRACKED)
+        .copied()
+        .unwrap_or(0.0);
     let mut worst: Option<(usize, f64, u32)> = None;
     if base != 0.0 && mean != 0.0 {
         for k in 0..TRACKED {
@@ -262,7 +271,7 @@ pub fn judge(t: &Tally, r: &Record, bin: usize) -> Verdict {
             if count >= RARE_CONTRIBUTIONS {
                 continue;
             }
-            let share = r.shares.get(i).copied().unwrap_or(0.0) / base;
+            let share = r.shares.get(bin * SHARE_STRIDE + k).copied().unwrap_or(0.0) / base;
             if count == 0 {
                 d.unsampled_share += share;
             }
