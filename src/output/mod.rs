@@ -15,6 +15,7 @@ pub use file::{check_writable, same_file, write_atomically, write_atomically_wit
 pub use json::{settings_json, write_json};
 pub use table::write_table;
 
+use crate::run::trust::{self, Verdict};
 use crate::run::{RunResult, Settings};
 use crate::scene::Scene;
 
@@ -38,24 +39,48 @@ pub struct Row<'a> {
     /// Why the error bar is missing although the measurement is reachable
     /// (too few replicates, an overflow), if so.
     pub unconverged: Option<&'static str>,
+    /// Whether the error bar can be trusted, and the numbers behind it
+    /// (reachable measurements; docs/physics.md, "Diagnostics").
+    pub verdict: Option<Verdict>,
+    /// Bins in the measurement's group (for the reasons' path counts).
+    pub bins: u32,
 }
 
 impl Row<'_> {
-    /// The row's `status`: `unreachable`, `unconverged` (no trustworthy
-    /// error bar: `std_error` is null) or `ok`.
+    /// The row's `status`: `unreachable`, `unconverged` (no error bar:
+    /// `std_error` is null; or the value and σ are printed, but there is
+    /// evidence that σ cannot be trusted) or `ok`.
     pub fn status(&self) -> &'static str {
         if self.unreachable.is_some() {
             "unreachable"
-        } else if self.unconverged.is_some() {
+        } else if self.unconverged.is_some() || self.flagged() {
             "unconverged"
         } else {
             "ok"
         }
     }
 
-    /// The row's `reason`, if its status is not `ok`.
-    pub fn reason(&self) -> Option<&'static str> {
-        self.unreachable.or(self.unconverged)
+    /// Whether the verdict found a problem.
+    pub fn flagged(&self) -> bool {
+        self.verdict
+            .as_ref()
+            .is_some_and(|v| !v.problems.is_empty())
+    }
+
+    /// The row's `reason` in words: why it is unreachable or unconverged.
+    pub fn reason(&self) -> Option<String> {
+        if let Some(r) = self.unreachable {
+            return Some(r.to_string());
+        }
+        let mut words: Vec<String> = self.unconverged.iter().map(|r| r.to_string()).collect();
+        if let Some(v) = &self.verdict {
+            words.extend(
+                v.problems
+                    .iter()
+                    .map(|p| p.words(self.samples, u64::from(self.bins))),
+            );
+        }
+        (!words.is_empty()).then(|| words.join("; "))
     }
 }
 
@@ -83,6 +108,13 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
             let unconverged = reachable
                 .then(|| no_error_bar(&r.tally, value, sigma))
                 .flatten();
+            let verdict = reachable.then(|| {
+                let mut v = trust::judge(&r.tally, &r.record, b);
+                for (_, why) in r.flags.iter().filter(|(fb, _)| *fb as usize == b) {
+                    v.problems.push(why.clone());
+                }
+                v
+            });
             out.push(Row {
                 sensor: &g.name,
                 bin: b as u32,
@@ -92,6 +124,8 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
                 samples: r.tally.n,
                 unreachable: r.unreachable,
                 unconverged,
+                verdict,
+                bins: g.bins(),
             });
         }
     }
@@ -104,6 +138,36 @@ pub struct Sources<'a> {
     pub scene: &'a str,
     /// Sensor file.
     pub sensors: &'a str,
+}
+
+/// How many rows are flagged `unconverged`, and how many for each kind of
+/// reason (the summary line of the table and of standard error).
+pub fn flag_summary(rows: &[Row]) -> Option<String> {
+    let flagged: Vec<&Verdict> = rows
+        .iter()
+        .filter(|r| r.flagged())
+        .filter_map(|r| r.verdict.as_ref())
+        .collect();
+    if flagged.is_empty() {
+        return None;
+    }
+    let parts: Vec<String> = trust::KINDS
+        .iter()
+        .enumerate()
+        .filter_map(|(k, name)| {
+            let n = flagged
+                .iter()
+                .filter(|v| v.problems.iter().any(|p| p.kind() == k))
+                .count();
+            (n > 0).then(|| format!("{n} {name}"))
+        })
+        .collect();
+    Some(format!(
+        "{} of {} measurements unconverged (the error bar cannot be trusted): {}",
+        flagged.len(),
+        rows.len(),
+        parts.join(", ")
+    ))
 }
 
 /// Notes that a reader of the numbers must see.

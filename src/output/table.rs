@@ -1,6 +1,6 @@
 //! The measurement vector as a table for people.
 
-use super::{notes, Row, Sources};
+use super::{flag_summary, notes, Row, Sources};
 use crate::run::{RunResult, Settings};
 use std::io::{self, Write};
 
@@ -18,9 +18,27 @@ pub fn write_table(
         env!("CARGO_PKG_VERSION"),
         src.scene,
         src.sensors,
-        settings.estimator.strategies.name(),
+        if result.auto.is_empty() {
+            settings.estimator.strategies.name()
+        } else {
+            "auto"
+        },
         settings.seed
     )?;
+    for c in &result.auto {
+        let eff: Vec<String> = c
+            .efficiency
+            .iter()
+            .map(|(s, e)| format!("{} {e:.3e}", s.name()))
+            .collect();
+        writeln!(
+            s,
+            "auto: {} -> {} (pilot efficiency 1/(σ_rel² t) [1/s]: {})",
+            c.sensor,
+            c.estimator.name(),
+            eff.join(", ")
+        )?;
+    }
     let w = rows
         .iter()
         .map(|r| r.sensor.len())
@@ -42,8 +60,18 @@ pub fn write_table(
                 };
                 writeln!(
                     s,
-                    "{:<w$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13} {:>10}",
-                    r.sensor, r.bin, v, e, rel, r.unit, r.samples
+                    "{:<w$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13} {:>10}{}",
+                    r.sensor,
+                    r.bin,
+                    v,
+                    e,
+                    rel,
+                    r.unit,
+                    r.samples,
+                    match r.reason() {
+                        Some(why) => format!("  UNCONVERGED: {why}"),
+                        None => String::new(),
+                    }
                 )?;
             }
             _ => {
@@ -64,6 +92,9 @@ pub fn write_table(
         result.paths as f64 / result.time_s.max(1e-9),
         result.counters.rays as f64 / result.time_s.max(1e-9)
     )?;
+    if let Some(line) = flag_summary(rows) {
+        writeln!(s, "{line}")?;
+    }
     for n in notes(settings, result) {
         writeln!(s, "note: {n}")?;
     }

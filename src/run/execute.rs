@@ -12,17 +12,19 @@
 //! result is the one a fixed `--spp` equal to the iteration count gives,
 //! bit for bit, whatever the thread count.
 //!
-//! A tile records its contributions as (bin, value) in the order they are
-//! made, and the tiles are replayed in order into the unit's sums: the same
-//! additions in the same order as one thread tracing the unit alone.
+//! A tile records its contributions in the order they are made, and the
+//! tiles are replayed in order into the unit's sums and its diagnostics
+//! record (`run/diagnostics.rs`): the same additions in the same order as
+//! one thread tracing the unit alone.
 
+use super::diagnostics::{add_shares, Totals, UnitRecord};
 use super::plan::Unit;
-use super::tally::Tally;
-use super::Settings;
-use crate::estimator::{Counters, Scratch, Tracer};
+use super::{GroupResult, Settings};
+use crate::estimator::{Contribution, Counters, Scratch, Tracer};
 use crate::math::sampler::Sampler;
 use crate::scene::Scene;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// Pairs from which a unit is traced tile by tile: a camera of 256 × 256
 /// pixels or more.
@@ -114,7 +116,8 @@ fn trace(
     b: u32,
     scratch: &mut Scratch,
     counters: &mut Counters,
-    sink: &mut impl FnMut(u32, f64),
+    all_weights: bool,
+    sink: &mut impl FnMut(&Contribution),
 ) {
     let k = unit.replicate_offset() + (it - unit.first);
     let mut sampler = Sampler::for_pair(
@@ -126,23 +129,33 @@ fn trace(
         unit.replicate() as u64,
         k,
     );
-    tracer.trace_pair(unit.group, b, &mut sampler, scratch, counters, sink);
+    tracer.trace_pair(
+        unit.group,
+        b,
+        &mut sampler,
+        scratch,
+        counters,
+        all_weights,
+        sink,
+    );
 }
 
 /// Trace one unit on this thread, leaving the per-bin sums of its
 /// iteration totals (divided by the bin count) in `sums`, which it resizes
-/// and overwrites.
+/// and overwrites, and its diagnostics in `rec`.
 pub fn run_unit(
     scene: &Scene,
     settings: &Settings,
     unit: Unit,
     scratch: &mut Scratch,
-    sums: &mut Vec<f64>,
+    (sums, rec): (&mut Vec<f64>, &mut UnitRecord),
     counters: &mut Counters,
 ) {
     let bins = scene.sensors[unit.group as usize].bins();
     sums.clear();
     sums.resize(bins as usize, 0.0);
+    rec.start(bins as usize, &unit);
+    let all_weights = rec.wants_weights();
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
@@ -157,13 +170,16 @@ pub fn run_unit(
                 b,
                 scratch,
                 counters,
-                &mut |bin, v| {
-                    sums[bin as usize] += v;
+                all_weights,
+                &mut |c| {
+                    sums[c.bin as usize] += c.value;
+                    rec.record(it, c);
                 },
             );
         }
     }
     scale(sums, bins);
+    rec.finish(1.0 / f64::from(bins));
 }
 
 /// Every contribution is divided by the bin count: the group's densities
@@ -175,26 +191,42 @@ fn scale(sums: &mut [f64], bins: u32) {
     }
 }
 
+/// One contribution of a tile, as [`Contribution`] without the borrow:
+/// its weights are `weights[w_start..w_end]` of the tile's buffer.
+#[derive(Clone, Copy)]
+struct Made {
+    it: u64,
+    bin: u32,
+    value: f64,
+    s: u32,
+    t: u32,
+    w_start: u32,
+    w_end: u32,
+}
+
 /// A tile's contributions in the order they were made, and its counts.
 #[derive(Default)]
 pub struct TileBuf {
-    records: Vec<(u32, f64)>,
+    records: Vec<Made>,
+    weights: Vec<f64>,
     counters: Counters,
 }
 
 /// [`run_unit`] with the unit's pairs cut into tiles traced in parallel
-/// and replayed in order: the same sums, bit for bit. `bufs` are reused
-/// between calls (the records of one batch of tiles).
+/// and replayed in order: the same sums and record, bit for bit. `bufs`
+/// are reused between calls (the records of one batch of tiles).
 pub fn run_unit_tiled(
     scene: &Scene,
     settings: &Settings,
     unit: Unit,
-    sums: &mut Vec<f64>,
+    (sums, rec): (&mut Vec<f64>, &mut UnitRecord),
     bufs: &mut Vec<TileBuf>,
 ) -> Counters {
     let bins = scene.sensors[unit.group as usize].bins();
     sums.clear();
     sums.resize(bins as usize, 0.0);
+    rec.start(bins as usize, &unit);
+    let all_weights = rec.wants_weights();
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
@@ -213,13 +245,14 @@ pub fn run_unit_tiled(
             Scratch::default,
             |scratch, (k, buf)| {
                 buf.records.clear();
+                buf.weights.clear();
                 buf.counters = Counters::default();
                 let first = (next + k as u64) * TILE_PAIRS;
                 let last = (first + TILE_PAIRS).min(pairs);
                 for pair in first..last {
                     let it = unit.first + pair / u64::from(bins);
                     let b = (pair % u64::from(bins)) as u32;
-                    let records = &mut buf.records;
+                    let (records, weights) = (&mut buf.records, &mut buf.weights);
                     trace(
                         &tracer,
                         settings,
@@ -228,20 +261,44 @@ pub fn run_unit_tiled(
                         b,
                         scratch,
                         &mut buf.counters,
-                        &mut |bin, v| records.push((bin, v)),
+                        all_weights,
+                        &mut |c| {
+                            let w_start = weights.len() as u32;
+                            weights.extend_from_slice(c.weights);
+                            records.push(Made {
+                                it,
+                                bin: c.bin,
+                                value: c.value,
+                                s: c.s as u32,
+                                t: c.t as u32,
+                                w_start,
+                                w_end: weights.len() as u32,
+                            });
+                        },
                     );
                 }
             },
         );
         for buf in &bufs[..n] {
-            for &(bin, v) in &buf.records {
-                sums[bin as usize] += v;
+            for m in &buf.records {
+                sums[m.bin as usize] += m.value;
+                rec.record(
+                    m.it,
+                    &Contribution {
+                        bin: m.bin,
+                        value: m.value,
+                        s: m.s as usize,
+                        t: m.t as usize,
+                        weights: &buf.weights[m.w_start as usize..m.w_end as usize],
+                    },
+                );
             }
             counters.add(&buf.counters);
         }
         next += n as u64;
     }
     scale(sums, bins);
+    rec.finish(1.0 / f64::from(bins));
     counters
 }
 
@@ -258,43 +315,81 @@ fn add_unit(row: &mut [f64], sums: &[f64]) {
 #[derive(Default)]
 pub struct Buffers {
     sums: Vec<f64>,
+    rec: UnitRecord,
     tiles: Vec<TileBuf>,
 }
 
-/// Run one piece of `plan` and add its units into the tallies of `groups`
-/// (indexed by group), counting their iterations.
+/// Add a finished unit into its group: the sums into its replicate's row,
+/// its iterations, and its record (the counts and maxima in any order; the
+/// MIS shares in unit order, as every piece is added in plan order).
+fn add_to_group(g: &mut GroupResult, u: &Unit, sums: &[f64], rec: &UnitRecord) {
+    add_unit(g.tally.row_mut(u.replicate()), sums);
+    g.tally.count(u.replicate(), u.count);
+    g.record.totals.add(rec);
+    if let Some(sh) = rec.shares() {
+        add_shares(&mut g.record.shares, sh);
+    }
+}
+
+/// Run one piece of `plan` and add its units into `groups` (indexed by
+/// group): sums, iteration counts and diagnostics.
 pub fn run_piece(
     scene: &Scene,
     settings: &Settings,
     plan: &[Unit],
     piece: &Piece,
-    tallies: &mut [&mut Tally],
+    groups: &mut [GroupResult],
     bufs: &mut Buffers,
 ) -> Counters {
     let units = &plan[piece.start..piece.end];
     let mut counters = Counters::default();
     if piece.tiled {
         for u in units {
-            let c = run_unit_tiled(scene, settings, *u, &mut bufs.sums, &mut bufs.tiles);
-            let t = &mut *tallies[u.group as usize];
-            add_unit(t.row_mut(u.replicate()), &bufs.sums);
-            t.count(u.replicate(), u.count);
+            let c = run_unit_tiled(
+                scene,
+                settings,
+                *u,
+                (&mut bufs.sums, &mut bufs.rec),
+                &mut bufs.tiles,
+            );
+            add_to_group(&mut groups[u.group as usize], u, &bufs.sums, &bufs.rec);
             counters.add(&c);
         }
         return counters;
     }
-    let results: Vec<(Vec<f64>, Counters)> = units
-        .par_iter()
-        .map_init(Scratch::default, |scratch, &u| {
-            let (mut sums, mut c) = (Vec::new(), Counters::default());
-            run_unit(scene, settings, u, scratch, &mut sums, &mut c);
-            (sums, c)
-        })
+    // The records' counts and maxima do not depend on the order units add
+    // to them: one lock per group, taken once per unit. The MIS shares
+    // (one unit in 128 has them) are collected and added in unit order.
+    let totals: Vec<Mutex<Totals>> = groups
+        .iter_mut()
+        .map(|g| Mutex::new(std::mem::take(&mut g.record.totals)))
         .collect();
-    for (u, (sums, c)) in units.iter().zip(results) {
-        let t = &mut *tallies[u.group as usize];
-        add_unit(t.row_mut(u.replicate()), &sums);
-        t.count(u.replicate(), u.count);
+    type Out = (Vec<f64>, Option<Vec<f64>>, Counters);
+    let results: Vec<Out> = units
+        .par_iter()
+        .map_init(
+            || (Scratch::default(), UnitRecord::default()),
+            |(scratch, rec), &u| {
+                let (mut sums, mut c) = (Vec::new(), Counters::default());
+                run_unit(scene, settings, u, scratch, (&mut sums, rec), &mut c);
+                totals[u.group as usize]
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .add(rec);
+                (sums, rec.take_shares(), c)
+            },
+        )
+        .collect();
+    for (g, t) in groups.iter_mut().zip(totals) {
+        g.record.totals = t.into_inner().unwrap_or_else(|e| e.into_inner());
+    }
+    for (u, (sums, shares, c)) in units.iter().zip(results) {
+        let g = &mut groups[u.group as usize];
+        add_unit(g.tally.row_mut(u.replicate()), &sums);
+        g.tally.count(u.replicate(), u.count);
+        if let Some(sh) = shares {
+            add_shares(&mut g.record.shares, &sh);
+        }
         counters.add(&c);
     }
     counters

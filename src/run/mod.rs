@@ -7,16 +7,21 @@
 //! merged in unit order. So the output is bit-identical for any thread
 //! count, and for any stopping rule that ends at the same iteration count.
 
+pub mod auto;
+pub mod diagnostics;
 pub mod execute;
 pub mod interrupt;
 pub mod memory;
+pub mod near;
 pub mod plan;
 pub mod reach;
 pub mod tally;
+pub mod trust;
 
 use crate::estimator::{Counters, Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::scene::Scene;
+use diagnostics::Record;
 use plan::{plan_round, unit_iterations, MAX_ROUND_UNITS};
 use std::time::{Duration, Instant};
 use tally::{Tally, REPLICATES};
@@ -80,6 +85,24 @@ pub struct GroupResult {
     pub tally: Tally,
     /// `Some(reason)` when the estimator provably cannot reach the group.
     pub unreachable: Option<&'static str>,
+    /// What tells whether the error bars can be trusted ([`trust`]).
+    pub record: Record,
+    /// Reasons not to trust bins that the record cannot show: a point
+    /// sensor next to a surface under light tracing ([`near`]), the
+    /// pilots' disagreement of `--estimator auto`; as (bin, problem).
+    pub flags: Vec<(u32, trust::Problem)>,
+}
+
+impl GroupResult {
+    /// An empty result for a group of `bins` bins.
+    pub fn new(bins: usize, unreachable: Option<&'static str>) -> Self {
+        GroupResult {
+            tally: Tally::new(bins),
+            unreachable,
+            record: Record::new(bins),
+            flags: Vec::new(),
+        }
+    }
 }
 
 /// The results of a run.
@@ -95,6 +118,9 @@ pub struct RunResult {
     pub time_s: f64,
     /// Light the estimator provably cannot sample in this scene (notes).
     pub partial_reach: Vec<String>,
+    /// Under `--estimator auto`: the estimator chosen for each group
+    /// ([`auto`]); empty otherwise.
+    pub auto: Vec<auto::Choice>,
 }
 
 /// Whether a group's next unit runs even when the budget is spent: its
@@ -139,15 +165,21 @@ impl Budget {
     }
 }
 
-/// Whether every measurement of a group meets the error target.
-fn converged(t: &Tally, stop: &Stop) -> bool {
+/// Whether every measurement of a group meets the error target, with an
+/// error bar that can be trusted: a measurement the verdict of [`trust`]
+/// flags holds the group back (its σ says nothing yet).
+fn converged(g: &GroupResult, stop: &Stop) -> bool {
+    let t = &g.tally;
     let Some(e) = stop.rel_error else {
         return false;
     };
     if t.n < MIN_ITERATIONS_FOR_ERROR_RULE || t.replicates_filled() < REPLICATES {
         return false;
     }
-    (0..t.bins()).all(|i| t.std_error(i) <= e * t.mean(i).abs() + stop.abs_error)
+    (0..t.bins()).all(|i| {
+        t.std_error(i) <= e * t.mean(i).abs() + stop.abs_error
+            && trust::judge(t, &g.record, i).problems.is_empty()
+    })
 }
 
 /// Run the estimator over every sensor group. `progress` is called after
@@ -164,9 +196,11 @@ pub fn run(
     let mut groups: Vec<GroupResult> = scene
         .sensors
         .iter()
-        .map(|g| GroupResult {
-            tally: Tally::new(g.bins() as usize),
-            unreachable: reach::unreachable(scene, g, &settings.estimator),
+        .map(|g| {
+            GroupResult::new(
+                g.bins() as usize,
+                reach::unreachable(scene, g, &settings.estimator),
+            )
         })
         .collect();
     let mut counters = Counters::default();
@@ -226,13 +260,12 @@ pub fn run(
                 next += 1;
             }
             let t0 = Instant::now();
-            let mut tallies: Vec<&mut Tally> = groups.iter_mut().map(|g| &mut g.tally).collect();
             counters.add(&execute::run_piece(
                 scene,
                 settings,
                 &plan,
                 &piece,
-                &mut tallies,
+                &mut groups,
                 &mut bufs,
             ));
             paths += piece.pairs;
@@ -241,8 +274,8 @@ pub fn run(
         let elapsed = start.elapsed().as_secs_f64();
         for gi in 0..ngroups {
             if active[gi] {
-                let t = &groups[gi].tally;
-                if target.is_some_and(|n| t.n >= n) || converged(t, &stop) {
+                let g = &groups[gi];
+                if target.is_some_and(|n| g.tally.n >= n) || converged(g, &stop) {
                     active[gi] = false;
                 }
             }
@@ -275,12 +308,23 @@ pub fn run(
         // rule is checked at the same iteration counts on every machine.
         round_units = (round_units * 2).min(MAX_ROUND_UNITS);
     }
+    for (g, r) in scene.sensors.iter().zip(groups.iter_mut()) {
+        if r.unreachable.is_some() {
+            continue;
+        }
+        for b in 0..g.bins() as usize {
+            if let Some(why) = near::near_surface(scene, g, &settings.estimator, b, r.tally.n) {
+                r.flags.push((b as u32, trust::Problem::NearSurface(why)));
+            }
+        }
+    }
     RunResult {
         groups,
         counters,
         paths,
         time_s: start.elapsed().as_secs_f64(),
         partial_reach: reach::partial(scene, &settings.estimator),
+        auto: Vec::new(),
     }
 }
 
@@ -288,6 +332,7 @@ pub fn run(
 mod tests {
     use super::*;
     use crate::estimator::Strategies;
+    use diagnostics::UnitRecord;
     use plan::Unit;
     use std::path::Path;
 
@@ -303,27 +348,53 @@ mod tests {
         let scene =
             crate::scene::load_texts(&scene_text, "default", sensors, "cam").expect("scene");
         let settings = Settings::fixed(Strategies::Bdpt, 3, 64);
-        let unit = Unit {
-            group: 0,
-            index: 33,
-            first: 33,
-            count: 1,
-            per_unit: 1,
-        };
-        assert!(unit.count * u64::from(scene.sensors[0].bins()) >= execute::BIG_PAIRS);
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        let mut ca = Counters::default();
-        let mut scratch = crate::estimator::Scratch::default();
-        execute::run_unit(&scene, &settings, unit, &mut scratch, &mut a, &mut ca);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .expect("pool");
-        let cb = pool
-            .install(|| execute::run_unit_tiled(&scene, &settings, unit, &mut b, &mut Vec::new()));
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&a), bits(&b));
-        assert!(a.iter().filter(|&&x| x != 0.0).count() > 1000);
-        assert_eq!((ca.rays, ca.nonfinite), (cb.rays, cb.nonfinite));
+        // Unit 33 records no MIS shares, unit 128 does (and so replays the
+        // weights of every strategy).
+        for index in [33, 128] {
+            let unit = Unit {
+                group: 0,
+                index,
+                first: index,
+                count: 1,
+                per_unit: 1,
+            };
+            assert!(unit.count * u64::from(scene.sensors[0].bins()) >= execute::BIG_PAIRS);
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            let (mut ra, mut rb) = (UnitRecord::default(), UnitRecord::default());
+            let mut ca = Counters::default();
+            let mut scratch = crate::estimator::Scratch::default();
+            execute::run_unit(
+                &scene,
+                &settings,
+                unit,
+                &mut scratch,
+                (&mut a, &mut ra),
+                &mut ca,
+            );
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(2)
+                .build()
+                .expect("pool");
+            let cb = pool.install(|| {
+                execute::run_unit_tiled(&scene, &settings, unit, (&mut b, &mut rb), &mut Vec::new())
+            });
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b));
+            assert!(a.iter().filter(|&&x| x != 0.0).count() > 1000);
+            assert_eq!((ca.rays, ca.nonfinite), (cb.rays, cb.nonfinite));
+            // The diagnostics too: counts, maxima and the shares.
+            let (mut ta, mut tb) = (Record::new(a.len()), Record::new(b.len()));
+            ta.totals.add(&ra);
+            tb.totals.add(&rb);
+            assert_eq!(ta.totals.nonzero, tb.totals.nonzero);
+            assert_eq!(ta.totals.counts, tb.totals.counts);
+            assert_eq!(bits(&ta.totals.top), bits(&tb.totals.top));
+            assert!(ta.totals.nonzero.iter().any(|&x| x > 0));
+            assert_eq!(ra.shares().map(bits), rb.shares().map(bits));
+            assert_eq!(ra.shares().is_some(), index == 128);
+            if let Some(sh) = ra.shares() {
+                assert!(sh.iter().any(|&x| x != 0.0));
+            }
+        }
     }
 }

@@ -6,3 +6,4 @@ pub mod gltf_builder;
 pub mod gltf_files;
 pub mod input;
 pub mod run;
+pub mod scenes;
