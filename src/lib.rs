@@ -12,6 +12,7 @@ pub mod endpoint;
 pub mod estimator;
 pub mod geometry;
 pub mod input;
+pub mod inspect;
 pub mod light;
 pub mod math;
 pub mod output;

@@ -2,13 +2,18 @@
 //! the library. Each subcommand reads its arguments, calls the library and
 //! prints; nothing in the library imports from here.
 //!
-//! - [`run`]: `radsense run`, the measurement vector.
+//! - [`run`]: `radsense run`, the measurement vector ([`progress`] what it
+//!   shows while it runs, [`views`] its plots, images and previews).
+//! - [`inspect`]: `radsense inspect`, what a scene holds.
 //! - [`validate`]: `radsense validate`, the analytic cases.
 //! - [`bench`]: `radsense bench`, throughput and efficiency.
 
 mod bench;
+mod inspect;
+mod progress;
 mod run;
 mod validate;
+mod views;
 
 use crate::scene::InputError;
 use clap::{Parser, Subcommand};
@@ -28,7 +33,9 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Estimate every sensor's response and write the measurement vector.
-    Run(run::RunArgs),
+    Run(Box<run::RunArgs>),
+    /// List what radsense will simulate: shapes, materials, lights, cameras, sensors, bounds, warnings.
+    Inspect(inspect::InspectArgs),
     /// Measure throughput and efficiency on built-in cases.
     Bench(bench::BenchArgs),
     /// Run the analytic cases with every estimator and print the validation table.
@@ -164,7 +171,8 @@ pub fn main_from_env() -> i32 {
         }
     };
     let r = match cli.command {
-        Command::Run(a) => run::cmd_run(a),
+        Command::Run(a) => run::cmd_run(*a),
+        Command::Inspect(a) => inspect::cmd_inspect(a),
         Command::Bench(a) => bench::cmd_bench(a),
         Command::Validate(a) => validate::cmd_validate(a),
     };

@@ -1,11 +1,12 @@
 //! `radsense run`: read the settings, load the scene, run, write the
 //! outputs (the measurement vector, camera images, previews).
 
-use super::{check_positive, pool, usage, Failure, Stdout};
+use super::views::{summary, ViewArgs};
+use super::{check_positive, pool, progress, usage, Failure, Stdout};
 use crate::estimator::{Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::output::{self, preview, Sources};
-use crate::run::{self, RunResult, Settings, Stop};
+use crate::run::{RunResult, Settings, Stop};
 use crate::scene::load::{load_files, load_texts, DEFAULT_SCENE, DEFAULT_SENSORS};
 use crate::scene::Scene;
 use clap::{Args, ValueEnum};
@@ -86,9 +87,10 @@ pub(super) struct RunArgs {
     output: Option<PathBuf>,
     /// Write an 8-bit grey PNG quick look of each camera (thin_lens) to this
     /// file: linear value / white point, then the sRGB curve; the white point
-    /// is the 99.5th percentile of the image's positive pixels (brighter ones
-    /// clip; an all-zero image is black). Several cameras: PATH with
-    /// -<sensor name> before the extension (out.png -> out-cam.png).
+    /// is the 99.5th percentile of the positive pixels that see no emitter
+    /// directly (brighter ones clip; an all-zero image is black), or --white.
+    /// Several cameras: PATH with -<sensor name> before the extension
+    /// (out.png -> out-cam.png).
     #[arg(long, value_name = "PATH.png")]
     preview: Option<PathBuf>,
     /// Format of the output (default: json for -o, a table on the terminal otherwise).
@@ -97,6 +99,9 @@ pub(super) struct RunArgs {
     /// No progress bar and no table.
     #[arg(short, long)]
     quiet: bool,
+    /// Plots, image paths and how previews look.
+    #[command(flatten)]
+    views: ViewArgs,
 }
 
 fn parse_strategy(s: &str) -> Result<(usize, usize), Failure> {
@@ -209,32 +214,6 @@ fn load(a: &RunArgs) -> Result<Loaded, Failure> {
     })
 }
 
-/// Run with a progress bar on a terminal.
-fn run_with_progress(scene: &Scene, settings: &Settings, show: bool) -> RunResult {
-    let bar = show.then(|| {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {percent:>3}% {elapsed_precise} {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
-    let result = run::run(scene, settings, &mut |frac, elapsed| {
-        if let Some(b) = &bar {
-            match frac {
-                Some(f) => b.set_position((f * 1000.0) as u64),
-                None => b.set_message(format!("{elapsed:.1} s")),
-            }
-        }
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    result
-}
-
 /// Write the measurement vector (to `-o` or standard output), the camera
 /// images and the previews.
 fn write_outputs(
@@ -242,7 +221,7 @@ fn write_outputs(
     loaded: &Loaded,
     settings: &Settings,
     result: &RunResult,
-    previews: Option<&[preview::Target]>,
+    previews: Option<(&[preview::Target], &preview::Look)>,
 ) -> Result<(), Failure> {
     let scene = &loaded.scene;
     let rows = output::rows(scene, result);
@@ -271,8 +250,11 @@ fn write_outputs(
                     message: format!("{}: cannot write output: {e}", path.display()),
                 }
             })?;
+            // The table would repeat the file (19 200 lines for a camera).
             if !a.quiet {
-                print(FormatArg::Table)?;
+                let mut out = Stdout::new();
+                out.line(&summary(path, settings, result, &rows));
+                out.finish()?;
             }
         }
         None => {
@@ -283,13 +265,15 @@ fn write_outputs(
     }
     // Camera images, relative to their sensor file (docs/cameras.md).
     let base = a.sensors.as_deref().and_then(Path::parent);
-    let written = output::image::write_camera_images(scene, result, base.unwrap_or(Path::new("")))
+    let dest = a.views.images(base.unwrap_or(Path::new("")));
+    let mut written = output::image::write_camera_images(scene, result, dest)
         .map_err(|message| Failure { code: 1, message })?;
+    written.extend(a.views.write_plots(scene, result)?);
     for p in written.iter().filter(|_| !a.quiet) {
         eprintln!("wrote {}", p.display());
     }
-    if let Some(targets) = previews {
-        let done = preview::write_previews(scene, result, targets)
+    if let Some((targets, look)) = previews {
+        let done = preview::write_previews(scene, result, targets, look)
             .map_err(|message| Failure { code: 1, message })?;
         for (name, why) in &done.skipped {
             eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
@@ -314,8 +298,11 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .map(|p| preview::plan(&loaded.scene, p))
         .transpose()
         .map_err(usage)?;
+    let look = a.views.check(&loaded.scene)?;
     let pool = pool(a.threads)?;
     let show_progress = !a.quiet && std::io::stderr().is_terminal();
-    let result = pool.install(|| run_with_progress(&loaded.scene, &settings, show_progress));
-    write_outputs(&a, &loaded, &settings, &result, previews.as_deref())
+    let result = pool
+        .install(|| progress::run_with_progress(&loaded.scene, &settings, show_progress, a.quiet));
+    let previews = previews.as_deref().map(|t| (t, &look));
+    write_outputs(&a, &loaded, &settings, &result, previews)
 }

@@ -309,6 +309,16 @@ pub struct GltfImport {
     pub field: String,
     /// The imported shapes: a range of [`SceneDesc::shapes`].
     pub shapes: Range<usize>,
+    /// The imported materials: a range of [`SceneDesc::materials`].
+    pub materials: Range<usize>,
+    /// Per imported material, where it comes from in the glTF file, e.g.
+    /// `materials[2] "wood"` (the last: the glTF default material).
+    pub material_sources: Vec<String>,
+    /// The imported punctual lights: a range of [`SceneDesc::lights`].
+    pub lights: Range<usize>,
+    /// Per imported light, its glTF name and node, e.g. `light "lamp"
+    /// (node "ceiling")`.
+    pub light_sources: Vec<String>,
     /// The perspective cameras of the imported nodes, for `from_gltf`.
     pub cameras: Vec<GltfCamera>,
     /// What the file has that was not mapped, one line each.

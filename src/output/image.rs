@@ -38,27 +38,51 @@ pub fn write_exr(
         .map_err(|e| format!("{}: cannot write image: {e}", path.display()))
 }
 
-/// Writes the image of every camera that asks for one (`image`, a path
-/// relative to the directory `base` of its sensor file). Returns the paths
-/// written. Cameras the estimator cannot reach are skipped.
+/// Where the EXR images go: beside the sensor file as its `image` fields
+/// say, or every camera into one directory (`--image-dir`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageDest<'a> {
+    /// Each camera's `image`, relative to the directory of its sensor file.
+    SensorFile(&'a Path),
+    /// Every camera to `<dir>/<sensor>.exr`, whatever its `image` says
+    /// (sensor names made safe for file names as for previews).
+    Dir(&'a Path),
+}
+
+impl ImageDest<'_> {
+    /// The file camera `sensor` writes, with `image` its sensor-file field.
+    pub fn path(&self, sensor: &str, image: Option<&str>) -> Option<PathBuf> {
+        match self {
+            ImageDest::SensorFile(base) => image.map(|i| base.join(i)),
+            ImageDest::Dir(dir) => {
+                Some(dir.join(format!("{}.exr", super::preview::safe_name(sensor))))
+            }
+        }
+    }
+}
+
+/// Writes the image of every camera that asks for one (`image`) or of
+/// every camera with [`ImageDest::Dir`]. Returns the paths written.
+/// Cameras the estimator cannot reach are skipped.
 pub fn write_camera_images(
     scene: &Scene,
     result: &RunResult,
-    base: &Path,
+    dest: ImageDest,
 ) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
     for (g, r) in scene.sensors.iter().zip(&result.groups) {
         let SensorKind::Camera(c) = &g.kind else {
             continue;
         };
-        let Some(name) = &c.image else { continue };
+        let Some(path) = dest.path(&g.name, c.image.as_deref()) else {
+            continue;
+        };
         if r.unreachable.is_some() {
             continue;
         }
         let n = g.bins() as usize;
         let values: Vec<f64> = (0..n).map(|i| r.tally.mean(i)).collect();
         let errors: Vec<f64> = (0..n).map(|i| r.tally.std_error(i)).collect();
-        let path = base.join(name);
         write_exr(&path, c.width as usize, c.height as usize, &values, &errors)?;
         written.push(path);
     }

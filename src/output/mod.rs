@@ -1,12 +1,14 @@
 //! Presenting results: the measurement vector as JSON (the contract of
 //! docs/formats.md, "Output"), CSV and a table for the terminal, camera
-//! images as EXR and 8-bit PNG previews, and the atomic file writes they
-//! share. Nothing here runs an estimator: it reads a [`RunResult`].
+//! images as EXR and 8-bit PNG previews (grey or false colour), SVG plots
+//! of patch grids, and the atomic file writes they share. Nothing here runs an estimator: it reads a [`RunResult`].
 
 mod csv;
+pub mod false_color;
 pub mod file;
 pub mod image;
 mod json;
+pub mod plot;
 pub mod preview;
 mod table;
 

@@ -1,12 +1,15 @@
 //! Camera previews (`radsense run --preview PATH.png`, docs/cameras.md):
-//! an 8-bit grey-scale PNG (the `png` crate) of each camera group, a quick
-//! look and not a measurement. A pixel is tone-mapped as
-//! `srgb(clamp(value / white, 0, 1))`, with `white` the 99.5th percentile
-//! (nearest rank) of the image's finite positive values, so that a few
-//! bright pixels (an emitter seen directly, a caustic) clip instead of
-//! darkening the rest; an image with no positive value is black. The
-//! measurement vector and the EXR output ([`super::image`]) keep the
-//! values themselves.
+//! an 8-bit PNG (the `png` crate) of each camera group, a quick look and
+//! not a measurement. A pixel is tone-mapped as
+//! `srgb(clamp(value / white, 0, 1))`. The white point is `--white W`, or
+//! the 99.5th percentile (nearest rank) of the finite positive values of
+//! the pixels that do not see an emitter directly (one ray per pixel
+//! centre, `Scene::pixels_seeing_emitters`), so that a lamp in view, a
+//! caustic or a firefly clips instead of darkening the rest; `--exposure
+//! EV` divides it by 2^EV. An image with no positive value is black.
+//! `--false-color` draws viridis with a legend instead of grey
+//! ([`super::false_color`]). The measurement vector and the EXR output
+//! ([`super::image`]) keep the values themselves.
 
 use crate::run::RunResult;
 use crate::scene::Scene;
@@ -32,6 +35,47 @@ pub fn white_point(values: &[f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let rank = (WHITE_PER_MILLE * v.len()).div_ceil(1000);
     v[rank.clamp(1, v.len()) - 1]
+}
+
+/// [`white_point`] of the pixels not flagged in `emitters` (the pixels
+/// that see an emitter directly); of all pixels when none of the others
+/// has a positive value (an image filled by emitters).
+pub fn white_point_without(values: &[f64], emitters: &[bool]) -> f64 {
+    let rest: Vec<f64> = values
+        .iter()
+        .zip(emitters.iter().chain(std::iter::repeat(&false)))
+        .filter(|(_, &e)| !e)
+        .map(|(&v, _)| v)
+        .collect();
+    match white_point(&rest) {
+        w if w > 0.0 => w,
+        _ => white_point(values),
+    }
+}
+
+/// How a preview turns values into levels (`--white`, `--exposure`,
+/// `--false-color`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Look {
+    /// The value shown as white, in the camera's unit; `None`: the
+    /// percentile of the pixels that see no emitter.
+    pub white: Option<f64>,
+    /// Exposure in stops: the white point is divided by 2^EV (+1 shows
+    /// everything twice as bright).
+    pub exposure_ev: f64,
+    /// Viridis with a legend of values and the unit instead of grey.
+    pub false_color: bool,
+}
+
+impl Look {
+    /// The white point of an image with pixel `values`, `emitters` flagging
+    /// the pixels that see an emitter directly, in the camera's unit.
+    pub fn white(&self, values: &[f64], emitters: &[bool]) -> f64 {
+        let w = self
+            .white
+            .unwrap_or_else(|| white_point_without(values, emitters));
+        w / self.exposure_ev.exp2()
+    }
 }
 
 /// The sRGB transfer curve (IEC 61966-2-1) of a linear x in [0, 1].
@@ -64,16 +108,26 @@ pub fn tone_map(values: &[f64]) -> Vec<u8> {
 /// Encodes `width` × `height` grey levels (row-major from the top-left)
 /// as an 8-bit grey-scale PNG in memory.
 pub fn encode_png(width: u32, height: u32, grey: &[u8]) -> Result<Vec<u8>, String> {
+    encode(width, height, grey, png::ColorType::Grayscale)
+}
+
+/// Encodes `width` × `height` RGB pixels (3 bytes each, row-major from the
+/// top-left) as an 8-bit colour PNG in memory.
+pub fn encode_rgb_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+    encode(width, height, rgb, png::ColorType::Rgb)
+}
+
+fn encode(width: u32, height: u32, data: &[u8], color: png::ColorType) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, width, height);
-    enc.set_color(png::ColorType::Grayscale);
+    enc.set_color(color);
     enc.set_depth(png::BitDepth::Eight);
     // The levels are sRGB-encoded: say so, so viewers do not guess.
     enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     let mut w = enc
         .write_header()
         .map_err(|e| format!("cannot encode PNG: {e}"))?;
-    w.write_image_data(grey)
+    w.write_image_data(data)
         .map_err(|e| format!("cannot encode PNG: {e}"))?;
     w.finish().map_err(|e| format!("cannot encode PNG: {e}"))?;
     Ok(out)
@@ -92,8 +146,19 @@ pub struct Target {
 /// `cam` → `out-cam.png`; no extension: appended). Characters that cannot
 /// stand in a file name on common systems become `_`.
 pub fn suffixed(path: &Path, name: &str) -> PathBuf {
-    let safe: String = name
-        .chars()
+    let safe = safe_name(name);
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    let file = match path.extension() {
+        Some(ext) => format!("{stem}-{safe}.{}", ext.to_string_lossy()),
+        None => format!("{stem}-{safe}"),
+    };
+    path.with_file_name(file)
+}
+
+/// `name` with the characters that cannot stand in a file name on common
+/// systems (`/ \ : * ? " < > |`, control characters) replaced by `_`.
+pub fn safe_name(name: &str) -> String {
+    name.chars()
         .map(|c| {
             if c.is_control() || matches!(c, '/' | '\\' | ':' | '*' | '?' | '"' | '<' | '>' | '|') {
                 '_'
@@ -101,13 +166,7 @@ pub fn suffixed(path: &Path, name: &str) -> PathBuf {
                 c
             }
         })
-        .collect();
-    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
-    let file = match path.extension() {
-        Some(ext) => format!("{stem}-{safe}.{}", ext.to_string_lossy()),
-        None => format!("{stem}-{safe}"),
-    };
-    path.with_file_name(file)
+        .collect()
 }
 
 /// The files `--preview path` writes for `scene`, checked before the run:
@@ -170,14 +229,15 @@ pub struct Written {
     pub skipped: Vec<(String, &'static str)>,
 }
 
-/// Writes the previews of `targets` (from [`plan`]) after a run. Every
-/// image is encoded first and each file goes through a temporary file
-/// beside it: on an error no preview file is left half-written, and none
-/// of this call's files is left at all.
+/// Writes the previews of `targets` (from [`plan`]) after a run, as
+/// `look` says. Every image is encoded first and each file goes through a
+/// temporary file beside it: on an error no preview file is left
+/// half-written, and none of this call's files is left at all.
 pub fn write_previews(
     scene: &Scene,
     result: &RunResult,
     targets: &[Target],
+    look: &Look,
 ) -> Result<Written, String> {
     let mut done = Written::default();
     let mut files = Vec::new();
@@ -191,8 +251,15 @@ pub fn write_previews(
             continue;
         }
         let values: Vec<f64> = (0..g.bins() as usize).map(|i| r.tally.mean(i)).collect();
-        let png = encode_png(c.width, c.height, &tone_map(&values))
-            .map_err(|e| format!("{}: {e}", t.path.display()))?;
+        let white = look.white(&values, &scene.pixels_seeing_emitters(c));
+        let png = if look.false_color {
+            let img = super::false_color::render(&values, c.width, c.height, white, g.unit);
+            encode_rgb_png(img.width, img.height, &img.rgb)
+        } else {
+            let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
+            encode_png(c.width, c.height, &grey)
+        }
+        .map_err(|e| format!("{}: {e}", t.path.display()))?;
         files.push((t.path.clone(), png));
     }
     // All temporaries first, then all renames: every preview or none.
@@ -265,6 +332,32 @@ mod tests {
         let g = tone_map(&v);
         assert!(g[994..].iter().all(|&l| l == 255));
         assert!(g[..994].windows(2).all(|w| w[0] <= w[1]) && g[899] < 255);
+    }
+
+    #[test]
+    fn emitters_are_left_out_of_the_white_point() {
+        // 300 wall pixels at 1..=300 and 10 lamp pixels at 1000.
+        let mut v: Vec<f64> = (1..=300).map(f64::from).collect();
+        v.extend([1000.0; 10]);
+        let mut lamp = vec![false; 300];
+        lamp.extend([true; 10]);
+        // With the lamp: rank ⌈0.995 · 310⌉ = 309, a lamp pixel.
+        assert_eq!(white_point(&v), 1000.0);
+        // Without: rank ⌈0.995 · 300⌉ = 299 of the walls.
+        assert_eq!(white_point_without(&v, &lamp), 299.0);
+        // All emitters: the whole image.
+        assert_eq!(white_point_without(&v, &vec![true; 310]), 1000.0);
+        let look = Look {
+            exposure_ev: 1.0,
+            ..Look::default()
+        };
+        assert_eq!(look.white(&v, &lamp), 149.5);
+        let fixed = Look {
+            white: Some(8.0),
+            exposure_ev: -2.0,
+            false_color: false,
+        };
+        assert_eq!(fixed.white(&v, &lamp), 32.0);
     }
 
     #[test]

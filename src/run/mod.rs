@@ -8,6 +8,7 @@
 //! count, and for any stopping rule that ends at the same iteration count.
 
 pub mod plan;
+pub mod progress;
 pub mod reach;
 pub mod tally;
 
@@ -15,6 +16,7 @@ use crate::estimator::{Counters, Estimator, Heuristic, Scratch, Strategies, Trac
 use crate::math::sampler::{Sampler, SamplerKind};
 use crate::scene::Scene;
 use plan::{plan_round, unit_iterations, Unit, MAX_ROUND_UNITS};
+pub use progress::Progress;
 use rayon::prelude::*;
 use std::time::Instant;
 use tally::{Tally, REPLICATES};
@@ -278,6 +280,17 @@ pub fn run(
     settings: &Settings,
     progress: &mut dyn FnMut(Option<f64>, f64),
 ) -> RunResult {
+    run_observed(scene, settings, &mut |p| progress(p.fraction, p.elapsed))
+}
+
+/// [`run`], with the whole state after each round handed to `observe`
+/// (the tallies so far: a progress display shows which measurements hold
+/// the run up, see [`progress`]).
+pub fn run_observed(
+    scene: &Scene,
+    settings: &Settings,
+    observe: &mut dyn FnMut(&Progress),
+) -> RunResult {
     let start = Instant::now();
     let ngroups = scene.sensors.len();
     let mut groups: Vec<GroupResult> = scene
@@ -343,7 +356,12 @@ pub fn run(
             (None, Some(t)) => Some((elapsed / t).min(1.0)),
             _ => None,
         };
-        progress(fraction, elapsed);
+        observe(&Progress {
+            fraction,
+            elapsed,
+            groups: &groups,
+            active: &active,
+        });
         if !active.iter().any(|&a| a) {
             break;
         }

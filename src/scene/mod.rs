@@ -1,12 +1,14 @@
 //! The runtime scene: geometry in one BVH, materials, lights and sensor
 //! groups, built from the validated file descriptions of `crate::input`
 //! ([`build`], with the camera lenses of [`lens`] and the sensor groups of
-//! [`sensors`]), and loaded from files or texts ([`load`]).
+//! [`sensors`]), and loaded from files or texts ([`load`]); [`view`]
+//! says which pixels of a camera see an emitter directly (for previews).
 
 pub mod build;
 mod lens;
 pub mod load;
 mod sensors;
+mod view;
 
 pub use crate::input::InputError;
 pub use load::{load_files, load_texts};

@@ -41,6 +41,8 @@ pub(crate) struct Mapped {
     pub emission: Vec<Option<f64>>,
     /// Per material: emits from both sides (`doubleSided` emitters).
     pub two_sided: Vec<bool>,
+    /// Per material: where it is in the file, `materials[i] "name"`.
+    pub sources: Vec<String>,
 }
 
 impl Mapped {
@@ -62,6 +64,7 @@ pub(crate) fn materials(
         materials: Vec::new(),
         emission: Vec::new(),
         two_sided: Vec::new(),
+        sources: Vec::new(),
     };
     let mut names = std::collections::HashSet::new();
     for m in document.materials() {
@@ -76,6 +79,11 @@ pub(crate) fn materials(
             warnings.push(format!("material {}: {}", quote(&base), notes.join("; ")));
         }
         out.materials.push(MaterialDesc { name, kind });
+        let index = m.index().unwrap_or(0);
+        out.sources.push(match m.name() {
+            Some(n) => format!("materials[{index}] {}", quote(n)),
+            None => format!("materials[{index}]"),
+        });
         out.two_sided.push(emission.is_some() && m.double_sided());
         out.emission.push(emission);
     }
@@ -90,6 +98,7 @@ pub(crate) fn materials(
     });
     out.two_sided.push(false);
     out.emission.push(None);
+    out.sources.push("the glTF default material".into());
     out
 }
 

@@ -67,6 +67,10 @@ pub(crate) fn import(obj: &Obj<'_, '_>, json_file: &str, material_base: usize) -
             file: shown.clone(),
             field: obj.err("").field,
             shapes: 0..0,
+            materials: 0..0,
+            material_sources: mapped.sources.clone(),
+            lights: 0..0,
+            light_sources: Vec::new(),
             cameras: Vec::new(),
             warnings: Vec::new(),
         },
@@ -201,8 +205,15 @@ impl Walker<'_> {
             self.mesh(&mesh, &world, &base)?;
         }
         if let Some(light) = node.light() {
-            let desc = map::light(&light, &world, &node_label, self.warnings);
-            self.out.lights.extend(desc);
+            if let Some(desc) = map::light(&light, &world, &node_label, self.warnings) {
+                self.out.lights.push(desc);
+                let name = label(light.name(), "KHR_lights_punctual.lights", light.index());
+                self.out.import.light_sources.push(format!(
+                    "light {} (node {})",
+                    quote(&name),
+                    quote(&node_label)
+                ));
+            }
         }
         if let Some(camera) = node.camera() {
             let cam = map::camera(&camera, &world, &node_label, self.warnings)?;
@@ -301,8 +312,11 @@ pub(crate) fn merge(
     imported
         .into_iter()
         .map(|(mut imp, range)| {
+            let (m0, l0) = (materials.len(), lights.len());
             materials.append(&mut imp.materials);
             lights.append(&mut imp.lights);
+            imp.import.materials = m0..materials.len();
+            imp.import.lights = l0..lights.len();
             imp.import.shapes = range;
             imp.import
         })
