@@ -413,7 +413,11 @@ fn every_file_a_comment_or_doc_cites_exists() {
     files.extend(rust_files(&root().join("tests")));
     for d in ["docs"] {
         for e in std::fs::read_dir(root().join(d)).expect("docs") {
-            files.push(e.expect("entry").path());
+            // The documents, not the images beside them (docs/images/).
+            let p = e.expect("entry").path();
+            if p.extension().is_some_and(|x| x == "md") {
+                files.push(p);
+            }
         }
     }
     files.push(root().join("README.md"));
