@@ -246,8 +246,10 @@ fn materials_lights_and_unmapped_features() {
     b.node(json!({ "translation": [1, 0, 2], "extensions": { "KHR_lights_punctual": { "light": 1 } } }));
     b.node(json!({ "rotation": [std::f64::consts::FRAC_1_SQRT_2, 0, 0, std::f64::consts::FRAC_1_SQRT_2], "extensions": { "KHR_lights_punctual": { "light": 2 } } }));
     b.scene = Some(vec![0, 1, 2, 3, 4, 5, 6, 7]);
+    // A grey texture: sRGB level 188 and white, mean linear 0.7514.
+    let wood = crate::support::gltf_files::png(2, 1, 3, &[188, 188, 188, 255, 255, 255]);
     let s = load(&scene_with(
-        &[("m.gltf", b.embedded().as_bytes())],
+        &[("m.gltf", b.embedded().as_bytes()), ("wood.png", &wood)],
         "m.gltf",
     ))
     .expect("loads");
@@ -267,7 +269,13 @@ fn materials_lights_and_unmapped_features() {
             ior: 1.33f32 as f64
         }
     );
-    assert_eq!(kind(2), &MaterialKind::Diffuse { reflectance: 1.0 });
+    let grey = (crate::support::gltf_files::srgb_level_to_linear(188) + 1.0) / 2.0;
+    match kind(2) {
+        MaterialKind::Diffuse { reflectance } => {
+            assert!((reflectance - grey).abs() < 1e-6, "{reflectance} vs {grey}")
+        }
+        k => panic!("{k:?}"),
+    }
     assert_eq!(
         kind(3),
         &MaterialKind::Conductor {
@@ -320,8 +328,7 @@ fn materials_lights_and_unmapped_features() {
     let w = s.warnings().join("\n");
     for phrase in [
         "extension KHR_materials_clearcoat is used but not mapped",
-        "1 texture(s) not mapped",
-        "material \"lamp\": baseColorTexture not mapped",
+        "material \"lamp\": baseColorTexture (images[0]) taken as its mean over the texels",
         "mode Lines is not mapped",
         "meshes not used by any node of the imported scene, not imported: unused",
         "no material: the glTF default material",

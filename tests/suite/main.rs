@@ -16,6 +16,7 @@ mod exact_values;
 mod geometry;
 mod gltf;
 mod gltf_errors;
+mod gltf_textures;
 mod input_errors;
 mod inspect;
 mod layout;

@@ -32,8 +32,10 @@ pub(crate) fn load_buffers(
             }
             gltf::buffer::Source::Uri(uri) => {
                 let p = dir.join(percent_decode(uri));
-                std::fs::read(&p)
-                    .map_err(|e| format!("{what}: cannot read {}: {e}", p.display()))?
+                let bytes = std::fs::read(&p)
+                    .map_err(|e| format!("{what}: cannot read {}: {e}", p.display()))?;
+                super::lfs::check(&bytes, &format!("{what}: {}", p.display()))?;
+                bytes
             }
         };
         if data.len() < b.length() {
@@ -49,7 +51,7 @@ pub(crate) fn load_buffers(
 }
 
 /// Decodes `%xx` escapes of a relative URI (other text is kept).
-fn percent_decode(uri: &str) -> String {
+pub(super) fn percent_decode(uri: &str) -> String {
     let bytes = uri.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;

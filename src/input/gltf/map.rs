@@ -3,6 +3,10 @@
 //!
 //! - A colour becomes one number by its luminance,
 //!   Y = 0.2126 R + 0.7152 G + 0.0722 B (Rec. 709 / sRGB primaries, linear).
+//! - `baseColorTexture`, `metallicRoughnessTexture` and `emissiveTexture`
+//!   multiply their factors by their mean over the texels (linear, after
+//!   sRGB decoding for colours; [`super::texture`]): the material is the
+//!   texture's average, and a warning says that its variation is not mapped.
 //! - `emissiveFactor` × `KHR_materials_emissive_strength` (luminance) is
 //!   taken as the Lambertian radiance L_e \[W m⁻² sr⁻¹\] of the front side
 //!   (both sides for a `doubleSided` material).
@@ -17,6 +21,7 @@ use gltf::khr_lights_punctual::Kind;
 use gltf::material::AlphaMode;
 
 use super::label;
+use super::texture::{Mean, Textures};
 use crate::input::desc::GltfCamera;
 use crate::input::desc::{LightDesc, MaterialDesc, MaterialKind};
 use crate::input::json::quote;
@@ -54,12 +59,14 @@ impl Mapped {
 }
 
 /// Maps every material of `document` (and the glTF default material, last)
-/// to a scene material named `<import>/<material name>`.
+/// to a scene material named `<import>/<material name>`; a texture that
+/// cannot be read is an error.
 pub(crate) fn materials(
     document: &gltf::Document,
     import: &str,
     warnings: &mut Vec<String>,
-) -> Mapped {
+    textures: &mut Textures<'_>,
+) -> Result<Mapped, String> {
     let mut out = Mapped {
         materials: Vec::new(),
         emission: Vec::new(),
@@ -74,7 +81,8 @@ pub(crate) fn materials(
             name = format!("{name}#{}", out.materials.len());
             names.insert(name.clone());
         }
-        let (kind, emission, notes) = material(&m);
+        let (kind, emission, notes) =
+            material(&m, textures).map_err(|e| format!("material {}: {e}", quote(&base)))?;
         if !notes.is_empty() {
             warnings.push(format!("material {}: {}", quote(&base), notes.join("; ")));
         }
@@ -99,17 +107,75 @@ pub(crate) fn materials(
     out.two_sided.push(false);
     out.emission.push(None);
     out.sources.push("the glTF default material".into());
-    out
+    Ok(out)
+}
+
+/// The mean of texture `info` (sRGB-decoded for colours), with a note
+/// that its variation is not mapped; `None` without a texture.
+fn texture_mean(
+    info: Option<gltf::texture::Info<'_>>,
+    what: &str,
+    srgb: bool,
+    textures: &mut Textures<'_>,
+    notes: &mut Vec<String>,
+) -> Result<Option<Mean>, String> {
+    let Some(info) = info else {
+        return Ok(None);
+    };
+    let image = info.texture().source();
+    let mean = textures
+        .mean(&image, srgb)
+        .map_err(|e| format!("{what}: {e}"))?;
+    notes.push(format!(
+        "{what} (images[{}]) taken as its mean over the texels, linear ({:.4}, {:.4}, {:.4}, alpha {:.4}): its variation over the surface is not mapped",
+        image.index(),
+        mean[0],
+        mean[1],
+        mean[2],
+        mean[3]
+    ));
+    Ok(Some(mean))
 }
 
 /// One material: its kind, its emitted radiance, and what was not mapped.
-fn material(m: &gltf::Material<'_>) -> (MaterialKind, Option<f64>, Vec<String>) {
+type MaterialMapping = (MaterialKind, Option<f64>, Vec<String>);
+
+/// One material: its kind, its emitted radiance, and what was not mapped.
+fn material(
+    m: &gltf::Material<'_>,
+    textures: &mut Textures<'_>,
+) -> Result<MaterialMapping, String> {
     let mut notes = Vec::new();
     let pbr = m.pbr_metallic_roughness();
-    let base = pbr.base_color_factor();
-    let color = luminance([base[0], base[1], base[2]]).clamp(0.0, 1.0);
-    let metallic = f64::from(pbr.metallic_factor());
-    let roughness = f64::from(pbr.roughness_factor()).clamp(0.0, 1.0);
+    let mut base = pbr.base_color_factor().map(f64::from);
+    let base_tex = texture_mean(
+        pbr.base_color_texture(),
+        "baseColorTexture",
+        true,
+        textures,
+        &mut notes,
+    )?;
+    if let Some(t) = base_tex {
+        for c in 0..4 {
+            base[c] *= t[c];
+        }
+    }
+    let color = (0.2126 * base[0] + 0.7152 * base[1] + 0.0722 * base[2]).clamp(0.0, 1.0);
+    let mut metallic = f64::from(pbr.metallic_factor());
+    let mut roughness = f64::from(pbr.roughness_factor());
+    // glTF: roughness in G, metalness in B, linear.
+    let mr = texture_mean(
+        pbr.metallic_roughness_texture(),
+        "metallicRoughnessTexture",
+        false,
+        textures,
+        &mut notes,
+    )?;
+    if let Some(t) = mr {
+        roughness *= t[1];
+        metallic *= t[2];
+    }
+    let roughness = roughness.clamp(0.0, 1.0);
     let transmission = m
         .transmission()
         .map_or(0.0, |t| f64::from(t.transmission_factor()));
@@ -147,14 +213,22 @@ fn material(m: &gltf::Material<'_>) -> (MaterialKind, Option<f64>, Vec<String>) 
         }
     };
     let strength = f64::from(m.emissive_strength().unwrap_or(1.0));
-    let radiance = luminance(m.emissive_factor()) * strength;
+    let mut emissive = m.emissive_factor().map(f64::from);
+    let em_tex = texture_mean(
+        m.emissive_texture(),
+        "emissiveTexture",
+        true,
+        textures,
+        &mut notes,
+    )?;
+    if let Some(t) = em_tex {
+        for c in 0..3 {
+            emissive[c] *= t[c];
+        }
+    }
+    let radiance = (0.2126 * emissive[0] + 0.7152 * emissive[1] + 0.0722 * emissive[2]) * strength;
     let emission = (radiance.is_finite() && radiance > 0.0).then_some(radiance);
-    let textures = [
-        ("baseColorTexture", pbr.base_color_texture().is_some()),
-        (
-            "metallicRoughnessTexture",
-            pbr.metallic_roughness_texture().is_some(),
-        ),
+    let unmapped = [
         ("normalTexture", m.normal_texture().is_some()),
         ("occlusionTexture", m.occlusion_texture().is_some()),
         ("emissiveTexture", m.emissive_texture().is_some()),
@@ -164,14 +238,14 @@ fn material(m: &gltf::Material<'_>) -> (MaterialKind, Option<f64>, Vec<String>) 
                 .is_some_and(|t| t.transmission_texture().is_some()),
         ),
     ];
-    for (what, present) in textures {
+    for (what, present) in unmapped {
         if present {
             notes.push(format!("{what} not mapped"));
         }
     }
     if m.alpha_mode() != AlphaMode::Opaque || base[3] < 1.0 {
         notes.push(format!(
-            "alpha (alphaMode {:?}, baseColorFactor alpha {}) not mapped: opaque",
+            "alpha (alphaMode {:?}, mean alpha {:.4}) not mapped: opaque",
             m.alpha_mode(),
             base[3]
         ));
@@ -181,7 +255,7 @@ fn material(m: &gltf::Material<'_>) -> (MaterialKind, Option<f64>, Vec<String>) 
             notes.push(format!("extension {key} not mapped"));
         }
     }
-    (kind, emission, notes)
+    Ok((kind, emission, notes))
 }
 
 /// A node's punctual light in scene units, or `None` (with a warning) if it

@@ -20,7 +20,9 @@ use glam::{DMat3, DMat4, DVec3};
 use gltf::mesh::Mode;
 
 pub(super) mod data;
+mod lfs;
 pub mod map;
+pub mod texture;
 
 use crate::input::desc::{GltfImport, LightDesc, MaterialDesc, ShapeDesc, ShapeGeometry};
 use crate::input::json::{quote, Obj, Result};
@@ -55,12 +57,16 @@ pub(crate) fn import(obj: &Obj<'_, '_>, json_file: &str, material_base: usize) -
     let fail = |msg: String| file_node.err(format!("{shown}: {msg}"));
     let bytes =
         std::fs::read(&path).map_err(|e| fail(format!("cannot read the glTF file: {e}")))?;
+    lfs::check(&bytes, "the glTF file").map_err(&fail)?;
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes)
         .map_err(|e| fail(format!("not a valid glTF 2.0 file: {e}")))?;
     let buffers =
         load_buffers(&document, blob, path.parent().unwrap_or(Path::new(""))).map_err(fail)?;
     let mut warnings = document_warnings(&document).map_err(fail)?;
-    let mapped: Mapped = map::materials(&document, &name, &mut warnings);
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut textures = texture::Textures::new(&document, &buffers, dir);
+    let mapped: Mapped =
+        map::materials(&document, &name, &mut warnings, &mut textures).map_err(&fail)?;
     let mut out = Imported {
         import: GltfImport {
             name: name.clone(),
@@ -159,7 +165,6 @@ fn document_warnings(document: &gltf::Document) -> std::result::Result<Vec<Strin
     let count = |n: usize, what: &str| (n > 0).then(|| format!("{n} {what} not mapped"));
     w.extend(count(document.animations().len(), "animation(s)"));
     w.extend(count(document.skins().len(), "skin(s)"));
-    w.extend(count(document.textures().len(), "texture(s)"));
     Ok(w)
 }
 

@@ -35,3 +35,29 @@ pub fn scene_with(files: &[(&str, &[u8])], main: &str) -> String {
 pub fn load(path: &str) -> Result<SceneDesc, InputError> {
     load_scene(Path::new(path))
 }
+
+/// An 8-bit RGB or RGBA PNG (`channels` 3 or 4) of `w` × `h` texels.
+pub fn png(w: u32, h: u32, channels: usize, data: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(if channels == 4 {
+        png::ColorType::Rgba
+    } else {
+        png::ColorType::Rgb
+    });
+    enc.set_depth(png::BitDepth::Eight);
+    let mut wr = enc.write_header().expect("header");
+    wr.write_image_data(data).expect("data");
+    wr.finish().expect("finish");
+    out
+}
+
+/// The sRGB decoding curve (IEC 61966-2-1) of an 8-bit level.
+pub fn srgb_level_to_linear(level: u8) -> f64 {
+    let c = f64::from(level) / 255.0;
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
