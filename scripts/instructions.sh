@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Instructions per sample, counted by callgrind (repeatable, unlike time):
-# the run loop only (`radsense::run::run`), one thread.
+# the run loop only (`radsense::run::run_observed`, which `run::run` and the
+# command line both call; RUN_FN=radsense::run::run for builds before it),
+# one thread.
 #   scripts/instructions.sh [BINARY]   (default: target/release/radsense)
 # Cases: the 128 × 128 Cornell-box camera at max depth 5, 4 samples per
 # pixel (16 384 pixels × 4 = 65 536 samples, plus the floor patches'
@@ -8,12 +10,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-target/release/radsense}
+run_fn=${RUN_FN:-radsense::run::run_observed}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() { # name samples args...
   local name=$1 samples=$2; shift 2
   valgrind --tool=callgrind --callgrind-out-file="$tmp/$name.out" \
-    --toggle-collect='radsense::run::run' "$bin" run "$@" --threads 1 -q >/dev/null 2>"$tmp/$name.log"
+    --toggle-collect="$run_fn" "$bin" run "$@" --threads 1 -q >/dev/null 2>"$tmp/$name.log"
   local ir
   ir=$(grep -E '^(summary|totals):' "$tmp/$name.out" | head -1 | awk '{print $2}')
   printf '%-18s %14s instructions  %8.0f per sample\n' "$name" "$ir" "$(echo "$ir / $samples" | bc -l)"
