@@ -14,6 +14,7 @@ pub mod interrupt;
 pub mod memory;
 pub mod near;
 pub mod plan;
+pub mod progress;
 pub mod reach;
 pub mod tally;
 pub mod trust;
@@ -23,6 +24,7 @@ use crate::math::sampler::SamplerKind;
 use crate::scene::Scene;
 use diagnostics::Record;
 use plan::{plan_round, unit_iterations, MAX_ROUND_UNITS};
+pub use progress::Progress;
 use std::time::{Duration, Instant};
 use tally::{Tally, REPLICATES};
 
@@ -167,7 +169,10 @@ impl Budget {
 
 /// Whether every measurement of a group meets the error target, with an
 /// error bar that can be trusted: a measurement the verdict of [`trust`]
-/// flags holds the group back (its σ says nothing yet).
+/// flags holds the group back (its σ says nothing yet), except one that no
+/// sample has reached at all: more iterations rarely change that (a pixel
+/// that sees only the void), and its row stays flagged in the output
+/// (docs/physics.md, "Stopping rules").
 fn converged(g: &GroupResult, stop: &Stop) -> bool {
     let t = &g.tally;
     let Some(e) = stop.rel_error else {
@@ -178,7 +183,10 @@ fn converged(g: &GroupResult, stop: &Stop) -> bool {
     }
     (0..t.bins()).all(|i| {
         t.std_error(i) <= e * t.mean(i).abs() + stop.abs_error
-            && trust::judge(t, &g.record, i).problems.is_empty()
+            && trust::judge(t, &g.record, i)
+                .problems
+                .iter()
+                .all(|p| *p == trust::Problem::NoSample)
     })
 }
 
@@ -190,6 +198,17 @@ pub fn run(
     scene: &Scene,
     settings: &Settings,
     progress: &mut dyn FnMut(Option<f64>, f64),
+) -> RunResult {
+    run_observed(scene, settings, &mut |p| progress(p.fraction, p.elapsed))
+}
+
+/// [`run`], with the whole state after each round handed to `observe`
+/// (the tallies so far: a progress display shows which measurements hold
+/// the run up, see [`progress`]).
+pub fn run_observed(
+    scene: &Scene,
+    settings: &Settings,
+    observe: &mut dyn FnMut(&Progress),
 ) -> RunResult {
     let start = Instant::now();
     let ngroups = scene.sensors.len();
@@ -297,7 +316,12 @@ pub fn run(
             (None, Some(t)) => Some((elapsed / t).min(1.0)),
             _ => None,
         };
-        progress(fraction, elapsed);
+        observe(&Progress {
+            fraction,
+            elapsed,
+            groups: &groups,
+            active: &active,
+        });
         if stopped || !active.iter().any(|&a| a) {
             break;
         }

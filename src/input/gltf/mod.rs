@@ -20,7 +20,9 @@ use glam::{DMat3, DMat4, DVec3};
 use gltf::mesh::Mode;
 
 pub(super) mod data;
+mod lfs;
 pub mod map;
+pub mod texture;
 mod validate;
 
 use crate::input::desc::{GltfImport, LightDesc, MaterialDesc, ShapeDesc, ShapeGeometry};
@@ -56,6 +58,7 @@ pub(crate) fn import(obj: &Obj<'_, '_>, json_file: &str, material_base: usize) -
     let fail = |msg: String| file_node.err(format!("{shown}: {msg}"));
     let bytes =
         std::fs::read(&path).map_err(|e| fail(format!("cannot read the glTF file: {e}")))?;
+    lfs::check(&bytes, "the glTF file").map_err(&fail)?;
     if let Some(json) = validate::json_of(&bytes) {
         validate::check(json).map_err(&fail)?;
     }
@@ -68,13 +71,20 @@ pub(crate) fn import(obj: &Obj<'_, '_>, json_file: &str, material_base: usize) -
     let buffers =
         load_buffers(&document, blob, path.parent().unwrap_or(Path::new(""))).map_err(fail)?;
     let mut warnings = document_warnings(&document).map_err(fail)?;
-    let mapped: Mapped = map::materials(&document, &name, &mut warnings);
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut textures = texture::Textures::new(&document, &buffers, dir);
+    let mapped: Mapped =
+        map::materials(&document, &name, &mut warnings, &mut textures).map_err(&fail)?;
     let mut out = Imported {
         import: GltfImport {
             name: name.clone(),
             file: shown.clone(),
             field: obj.err("").field,
             shapes: 0..0,
+            materials: 0..0,
+            material_sources: mapped.sources.clone(),
+            lights: 0..0,
+            light_sources: Vec::new(),
             cameras: Vec::new(),
             warnings: Vec::new(),
         },
@@ -163,7 +173,6 @@ fn document_warnings(document: &gltf::Document) -> std::result::Result<Vec<Strin
     let count = |n: usize, what: &str| (n > 0).then(|| format!("{n} {what} not mapped"));
     w.extend(count(document.animations().len(), "animation(s)"));
     w.extend(count(document.skins().len(), "skin(s)"));
-    w.extend(count(document.textures().len(), "texture(s)"));
     Ok(w)
 }
 
@@ -209,8 +218,15 @@ impl Walker<'_> {
             self.mesh(&mesh, &world, &base)?;
         }
         if let Some(light) = node.light() {
-            let desc = map::light(&light, &world, &node_label, self.warnings);
-            self.out.lights.extend(desc);
+            if let Some(desc) = map::light(&light, &world, &node_label, self.warnings) {
+                self.out.lights.push(desc);
+                let name = label(light.name(), "KHR_lights_punctual.lights", light.index());
+                self.out.import.light_sources.push(format!(
+                    "light {} (node {})",
+                    quote(&name),
+                    quote(&node_label)
+                ));
+            }
         }
         if let Some(camera) = node.camera() {
             let cam = map::camera(&camera, &world, &node_label, self.warnings)?;
@@ -309,8 +325,11 @@ pub(crate) fn merge(
     imported
         .into_iter()
         .map(|(mut imp, range)| {
+            let (m0, l0) = (materials.len(), lights.len());
             materials.append(&mut imp.materials);
             lights.append(&mut imp.lights);
+            imp.import.materials = m0..materials.len();
+            imp.import.lights = l0..lights.len();
             imp.import.shapes = range;
             imp.import
         })
