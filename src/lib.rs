@@ -13,6 +13,7 @@ pub mod estimator;
 pub mod geometry;
 pub mod light;
 pub mod math;
+pub mod radiosity;
 pub mod run;
 pub mod scene;
 pub mod sensor;

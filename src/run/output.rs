@@ -62,6 +62,11 @@ pub struct Row<'a> {
     pub samples: u64,
     /// Why the estimator cannot reach the measurement, if so.
     pub unreachable: Option<&'static str>,
+    // --- radiosity hook (issue 13) ---
+    /// Radiosity only: estimate of |value − exact| from one refinement
+    /// (not a standard error); `None` for the Monte Carlo estimators.
+    pub discretization_error: Option<f64>,
+    // --- end radiosity hook ---
 }
 
 /// The rows of a run, in sensor-file and bin order.
@@ -78,6 +83,7 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
                 unit: g.unit.symbol(),
                 samples: r.tally.n,
                 unreachable: r.unreachable,
+                discretization_error: None,
             });
         }
     }
@@ -150,6 +156,10 @@ pub fn notes(settings: &Settings, result: &RunResult) -> Vec<String> {
 #[derive(Serialize)]
 struct Measurement<'a> {
     bin: u32,
+    // --- radiosity hook (issue 13) ---
+    #[serde(skip_serializing_if = "Option::is_none")]
+    discretization_error: Option<f64>,
+    // --- end radiosity hook ---
     #[serde(skip_serializing_if = "Option::is_none")]
     reason: Option<&'static str>,
     samples: u64,
@@ -161,7 +171,7 @@ struct Measurement<'a> {
 }
 
 /// The rows as a JSON array, serialised one by one.
-struct Measurements<'a>(&'a [Row<'a>]);
+pub struct Measurements<'a>(pub &'a [Row<'a>]);
 
 impl Serialize for Measurements<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
@@ -169,6 +179,7 @@ impl Serialize for Measurements<'_> {
         for r in self.0 {
             seq.serialize_element(&Measurement {
                 bin: r.bin,
+                discretization_error: r.discretization_error,
                 reason: r.unreachable,
                 samples: r.samples,
                 sensor: r.sensor,
@@ -231,7 +242,10 @@ pub fn write_json(
 
 /// CSV with a header row; unreachable values are empty fields.
 pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
-    writeln!(s, "sensor,bin,value,std_error,unit,samples,status")?;
+    // --- radiosity hook (issue 13): a discretization_error column ---
+    let disc = rows.iter().any(|r| r.discretization_error.is_some());
+    let extra = if disc { ",discretization_error" } else { "" };
+    writeln!(s, "sensor,bin,value,std_error,unit,samples,status{extra}")?;
     for r in rows {
         let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
         let name = if r.sensor.contains([',', '"', '\n']) {
@@ -244,9 +258,14 @@ pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
         } else {
             "ok"
         };
+        let extra = if disc {
+            format!(",{}", num(r.discretization_error))
+        } else {
+            String::new()
+        };
         writeln!(
             s,
-            "{name},{},{},{},{},{},{status}",
+            "{name},{},{},{},{},{},{status}{extra}",
             r.bin,
             num(r.value),
             num(r.std_error),

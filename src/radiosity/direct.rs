@@ -1,0 +1,147 @@
+//! Direct irradiance from the delta and distant lights [W m⁻²]: point,
+//! spot and directional lights with shadows, and the environment through
+//! the view factors (a side of element i sees the sky over the fraction
+//! 1 − Σ_j F_ij of its hemisphere, so it receives π L (1 − Σ_j F_ij):
+//! exact to the accuracy of the view factors; Cohen & Wallace §2.5 for the
+//! closure relation).
+
+use super::element::{Geom, QPoint};
+use super::exact;
+use super::formfactor::Ctx;
+use super::mesh::Element;
+use super::quadrature::rule;
+use crate::light::Light;
+use crate::scene::Scene;
+use glam::DVec3;
+
+/// (value, error estimate) per side.
+pub type Sided = ([f64; 2], f64);
+
+/// ∫ f dA / A over an element by Gauss rules of rising order until two
+/// successive orders agree to the context's target.
+pub fn mean_over(ctx: &Ctx, e: &Element, f: &dyn Fn(&QPoint) -> [f64; 2]) -> Sided {
+    let q_at = |q: usize| {
+        let (x, w) = rule(q);
+        let mut s = [0.0; 2];
+        for (a, wa) in x.iter().zip(w) {
+            for (b, wb) in x.iter().zip(w) {
+                let p = e.geom.at(*a, *b);
+                let v = f(&p);
+                s[0] += wa * wb * p.jac * v[0];
+                s[1] += wa * wb * p.jac * v[1];
+            }
+        }
+        [s[0] / e.area, s[1] / e.area]
+    };
+    let mut prev = q_at(1);
+    let mut q = 2;
+    loop {
+        let cur = q_at(q);
+        let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
+        let big = cur[0].abs().max(cur[1].abs());
+        if err <= ctx.target_rel * big + 1e-12 * big || q >= ctx.max_order.max(16) {
+            return (cur, err);
+        }
+        prev = cur;
+        q *= 2;
+    }
+}
+
+/// Irradiance at a point of a surface (front normal `n`, on primitive
+/// `prim` or free) per side from one delta light (point, spot,
+/// directional); 0 for the others.
+pub fn delta_at(ctx: &Ctx, light: &Light, p: DVec3, n: DVec3, prim: Option<u32>) -> [f64; 2] {
+    let g = ctx.geometry;
+    let mut out = [0.0; 2];
+    match light {
+        Light::Point(_) | Light::Spot(_) => {
+            let (pos, intensity) = match light {
+                Light::Point(l) => (l.position, l.intensity),
+                Light::Spot(s) => (s.position, s.intensity_toward((p - s.position).normalize_or_zero())),
+                _ => return out,
+            };
+            let d = pos - p;
+            let r2 = d.length_squared();
+            let c = n.dot(d) / r2.sqrt();
+            if r2 == 0.0 || c == 0.0 || intensity == 0.0 || !g.visible(p, prim, pos, None) {
+                return out;
+            }
+            out[usize::from(c < 0.0)] = intensity * c.abs() / r2;
+        }
+        Light::Directional(l) => {
+            let w = l.toward_light();
+            let c = n.dot(w);
+            if c != 0.0 && g.escapes(p, prim, w) {
+                out[usize::from(c < 0.0)] = l.irradiance * c.abs();
+            }
+        }
+        _ => {}
+    }
+    out
+}
+
+/// Mean direct irradiance per side of an element from the delta lights.
+pub fn delta_on(ctx: &Ctx, scene: &Scene, e: &Element) -> Sided {
+    let mut total = [0.0; 2];
+    let mut err = 0.0;
+    let sphere = matches!(e.geom, Geom::SphereCell { .. });
+    for light in &scene.lights.lights {
+        // Closed forms, when nothing can cast a shadow: a point light on a
+        // polygon gives I Ω / A (Ω its solid angle); a directional light
+        // E |cos| on a plane.
+        let mut hull = e.geom.hull();
+        let exact_val = match light {
+            Light::Point(l) => {
+                hull.push(l.position);
+                match (e.geom.polygon(), e.geom.plane_normal()) {
+                    (Some(poly), Some(n)) if !ctx.may_block(&hull, [e.prim, None]) => {
+                        let c = n.dot(l.position - e.geom.center());
+                        let mut v = [0.0; 2];
+                        v[usize::from(c < 0.0)] =
+                            l.intensity * exact::polygon_solid_angle(l.position, &poly) / e.area;
+                        Some(v)
+                    }
+                    _ => None,
+                }
+            }
+            Light::Directional(l) => {
+                let far = 4.0 * ctx.geometry_diagonal();
+                let n: Vec<DVec3> = hull.iter().map(|p| *p - far * l.direction).collect();
+                hull.extend(n);
+                match e.geom.plane_normal() {
+                    Some(n) if !ctx.may_block(&hull, [e.prim, None]) => {
+                        let c = n.dot(l.toward_light());
+                        let mut v = [0.0; 2];
+                        v[usize::from(c < 0.0)] = l.irradiance * c.abs();
+                        Some(v)
+                    }
+                    _ => None,
+                }
+            }
+            Light::Spot(_) => None,
+            _ => Some([0.0; 2]),
+        };
+        let (v, er) = match exact_val {
+            Some(v) => (v, 0.0),
+            None => mean_over(ctx, e, &|q: &QPoint| delta_at(ctx, light, q.p, q.n, e.prim)),
+        };
+        let v = if sphere { [v[0], 0.0] } else { v };
+        total[0] += v[0];
+        total[1] += v[1];
+        err += er;
+    }
+    (total, err)
+}
+
+/// The environment's radiance L [W m⁻² sr⁻¹] (0 without one).
+pub fn environment(scene: &Scene) -> f64 {
+    scene
+        .lights
+        .lights
+        .iter()
+        .map(|l| match l {
+            Light::Environment(e) => e.radiance,
+            _ => 0.0,
+        })
+        .sum()
+}

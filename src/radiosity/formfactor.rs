@@ -1,0 +1,418 @@
+//! View factors between elements and from points to elements, with
+//! visibility: the closed forms of `exact.rs` where the configuration is
+//! one of them and provably unoccluded, Gauss–Legendre product rules
+//! elsewhere (with BVH shadow rays when something may block), each with an
+//! error estimate: the difference between the rule of order q and q/2,
+//! raised until it meets the target (docs/radiosity.md, "View factors").
+//!
+//! F_ij = (1/A_i) ∫_i ∫_j cos θ_i cos θ_j V / (π r²) dA_j dA_i
+//! (Cohen & Wallace eq. 2.2). Sides: 0 is the front (the side the normal
+//! points to), 1 the back; spheres have only their outside (side 0).
+
+use super::element::{Geom, QPoint};
+use super::exact;
+use super::mesh::Element;
+use super::quadrature::rule;
+use crate::geometry::Geometry;
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// A per-side pair of values: index = side of the *target* element.
+pub type Sides = [f64; 2];
+
+/// A primitive that might block, as the hull test needs it.
+#[derive(Clone, Copy, Debug)]
+struct Occ {
+    prim: u32,
+    lo: DVec3,
+    hi: DVec3,
+    plane: Option<(DVec3, DVec3)>,
+}
+
+/// Above this many primitives every pair is treated as possibly occluded
+/// (the per-pair hull test is linear in the primitive count).
+pub const MAX_HULL_TEST_PRIMS: usize = 512;
+
+/// What the integrals need of the scene, and the accuracy asked of them.
+pub struct Ctx<'a> {
+    /// The scene's primitives and BVH (visibility).
+    pub geometry: &'a Geometry,
+    occ: Vec<Occ>,
+    all_occluded: bool,
+    tol: f64,
+    /// Target: |error| ≤ `target_rel`·|F| + `target_abs` per entry.
+    pub target_rel: f64,
+    /// Absolute floor of the target (dimensionless).
+    pub target_abs: f64,
+    /// Highest Gauss order per dimension.
+    pub max_order: usize,
+}
+
+impl<'a> Ctx<'a> {
+    /// A context for `geometry` with the given target and highest order.
+    pub fn new(geometry: &'a Geometry, target_rel: f64, target_abs: f64, max_order: usize) -> Self {
+        let (lo, hi) = geometry.bounds();
+        let tol = 1e-9 * (hi - lo).length().max(f64::MIN_POSITIVE);
+        let prims = geometry.prims();
+        let occ = prims
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let (lo, hi) = p.shape.bounds();
+                let plane = p
+                    .shape
+                    .is_planar()
+                    .then(|| (p.shape.sample_position([0.5, 0.5]), p.shape.normal_at(lo)));
+                Occ {
+                    prim: k as u32,
+                    lo,
+                    hi,
+                    plane,
+                }
+            })
+            .collect();
+        Ctx {
+            geometry,
+            occ,
+            all_occluded: prims.len() > MAX_HULL_TEST_PRIMS,
+            tol,
+            target_rel,
+            target_abs,
+            max_order,
+        }
+    }
+
+    /// Conservative: false only if no primitive other than `ex` can meet
+    /// the convex hull of `pts` (its box misses the hull's box, or the hull
+    /// lies on one side of its plane).
+    pub fn may_block(&self, pts: &[DVec3], ex: [Option<u32>; 2]) -> bool {
+        if self.all_occluded {
+            return true;
+        }
+        let lo = pts.iter().fold(DVec3::splat(f64::INFINITY), |a, b| a.min(*b));
+        let hi = pts.iter().fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
+        let t = self.tol;
+        self.occ.iter().any(|o| {
+            if ex.contains(&Some(o.prim)) {
+                return false;
+            }
+            if (o.lo - hi).max_element() > t || (lo - o.hi).max_element() > t {
+                return false;
+            }
+            match o.plane {
+                Some((c, n)) => {
+                    let (mut above, mut below) = (false, false);
+                    for p in pts {
+                        let d = n.dot(*p - c);
+                        above |= d > t;
+                        below |= d < -t;
+                    }
+                    above && below
+                }
+                None => true,
+            }
+        })
+    }
+
+    /// The diagonal of the scene's bounds [m].
+    pub fn geometry_diagonal(&self) -> f64 {
+        self.tol * 1e9
+    }
+
+    fn visible(&self, x: DVec3, from: Option<u32>, y: DVec3, to: Option<u32>) -> bool {
+        self.geometry.visible(x, from, y, to)
+    }
+}
+
+/// The target side of element `j` seen along `d` (from the viewer to the
+/// point of `j` with normal `nj`): front if the front faces the viewer.
+#[inline]
+fn side_seen(nj: DVec3, d: DVec3) -> usize {
+    usize::from(nj.dot(d) >= 0.0)
+}
+
+/// Point-to-element integral by a Gauss rule of order `q`: the view factor
+/// (`n` = Some(normal of the receiving side)) or the solid angle [sr]
+/// (`n` = None), per side of `j`.
+fn point_gauss(
+    ctx: &Ctx,
+    x: DVec3,
+    n: Option<DVec3>,
+    from: Option<u32>,
+    j: &Element,
+    occluded: bool,
+    q: usize,
+) -> Sides {
+    let (nodes, w) = rule(q);
+    let sphere = matches!(j.geom, Geom::SphereCell { .. });
+    let mut out = [0.0; 2];
+    for (s, ws) in nodes.iter().zip(w) {
+        for (t, wt) in nodes.iter().zip(w) {
+            let QPoint { p, n: nj, jac } = j.geom.at(*s, *t);
+            let d = p - x;
+            let r2 = d.length_squared();
+            if r2 == 0.0 {
+                continue;
+            }
+            let r = r2.sqrt();
+            let cx = match n {
+                Some(n) => n.dot(d) / r,
+                None => 1.0,
+            };
+            let cy = nj.dot(d) / r;
+            let side = side_seen(nj, d);
+            if cx <= 0.0 || cy == 0.0 || (sphere && side == 1) {
+                continue;
+            }
+            if occluded && !ctx.visible(x, from, p, j.prim) {
+                continue;
+            }
+            let k = if n.is_some() { cx * cy.abs() / (PI * r2) } else { cy.abs() / r2 };
+            out[side] += ws * wt * jac * k;
+        }
+    }
+    out
+}
+
+/// The exact point-to-element value, if the element is a polygon or a
+/// whole disk in a parallel plane and nothing can block.
+fn point_exact(x: DVec3, n: Option<DVec3>, j: &Element) -> Option<Sides> {
+    let nj = j.geom.plane_normal()?;
+    let c = j.geom.center();
+    let side = side_seen(nj, c - x);
+    let h = nj.dot(x - c).abs();
+    let mut out = [0.0; 2];
+    if let Some(mut poly) = j.geom.polygon() {
+        out[side] = match n {
+            Some(n) => {
+                exact::clip_to_half_space(&mut poly, x, n);
+                exact::point_to_polygon(x, n, &poly)
+            }
+            None => exact::polygon_solid_angle(x, &poly),
+        };
+        return Some(out);
+    }
+    let (center, normal, r) = j.geom.whole_disk()?;
+    let off = (x - center) - normal * normal.dot(x - center);
+    match n {
+        // Howell B-13: parallel planes, the disk wholly in front.
+        Some(n) if n.dot(normal).abs() > 1.0 - 1e-12 && n.dot(center - x) > 0.0 => {
+            out[side] = exact::point_to_parallel_disk(h, off.length(), r);
+            Some(out)
+        }
+        None if off.length() <= 1e-12 * r => {
+            out[side] = exact::disk_solid_angle_on_axis(h, r);
+            Some(out)
+        }
+        _ => None,
+    }
+}
+
+/// Point-to-element view factor (`n` = Some(receiving normal)) or solid
+/// angle (`n` = None) per side of `j`, with an error estimate (the largest
+/// over the sides).
+pub fn point_to_element(
+    ctx: &Ctx,
+    x: DVec3,
+    n: Option<DVec3>,
+    from: Option<u32>,
+    j: &Element,
+) -> (Sides, f64) {
+    let mut hull = j.geom.hull();
+    hull.push(x);
+    let occluded = ctx.may_block(&hull, [from, j.prim]);
+    if !occluded {
+        if let Some(v) = point_exact(x, n, j) {
+            return (v, 1e-14 * (v[0] + v[1]));
+        }
+    }
+    let mut prev = point_gauss(ctx, x, n, from, j, occluded, 1);
+    let mut q = 2;
+    loop {
+        let cur = point_gauss(ctx, x, n, from, j, occluded, q);
+        let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
+        let big = cur[0].abs().max(cur[1].abs());
+        if err <= ctx.target_rel * big + ctx.target_abs || q >= ctx.max_order {
+            return (cur, err);
+        }
+        prev = cur;
+        q *= 2;
+    }
+}
+
+/// The rectangle of a quad element: (corner, e1, e2) if e1 ⊥ e2.
+fn rectangle(g: &Geom) -> Option<(DVec3, DVec3, DVec3)> {
+    match *g {
+        Geom::Quad { corner, e1, e2 } if e1.dot(e2).abs() <= 1e-12 * e1.length() * e2.length() => {
+            Some((corner, e1, e2))
+        }
+        _ => None,
+    }
+}
+
+fn range(pts: &[DVec3], axis: DVec3, origin: DVec3) -> [f64; 2] {
+    let v: Vec<f64> = pts.iter().map(|p| axis.dot(*p - origin)).collect();
+    [
+        v.iter().cloned().fold(f64::INFINITY, f64::min),
+        v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    ]
+}
+
+fn along(e: DVec3, a: DVec3) -> bool {
+    e.normalize().dot(a).abs() > 1.0 - 1e-12
+}
+
+/// A₁F₁₂ in closed form for aligned rectangles (parallel or perpendicular
+/// planes) and coaxial whole disks: ((side of i, side of j), value, rounding).
+fn pair_exact(i: &Geom, j: &Geom, tol: f64) -> Option<((usize, usize), f64, f64)> {
+    if let (Some((ci, e1, e2)), Some((cj, f1, f2))) = (rectangle(i), rectangle(j)) {
+        let ni = e1.cross(e2).normalize();
+        let nj = f1.cross(f2).normalize();
+        let (pi, pj) = (i.polygon()?, j.polygon()?);
+        let cos = ni.dot(nj);
+        if cos.abs() > 1.0 - 1e-12 {
+            let ex = e1.normalize();
+            let ey = ni.cross(ex);
+            if !((along(f1, ex) || along(f1, ey)) && (along(f2, ex) || along(f2, ey))) {
+                return None;
+            }
+            let c = ni.dot(cj - ci);
+            if c.abs() <= tol {
+                return Some(((0, 0), 0.0, 0.0));
+            }
+            let e = exact::a1f12_parallel(
+                range(&pi, ex, ci),
+                range(&pi, ey, ci),
+                range(&pj, ex, ci),
+                range(&pj, ey, ci),
+                c.abs(),
+            );
+            let si = usize::from(c < 0.0);
+            let sj = usize::from(nj.dot(ci - cj) < 0.0);
+            return Some(((si, sj), e.a1f12, e.rounding));
+        }
+        if cos.abs() < 1e-12 {
+            let ax = ni.cross(nj).normalize();
+            if !((along(e1, ax) || along(e1, nj)) && (along(f1, ax) || along(f1, ni))) {
+                return None;
+            }
+            let p0 = ni.dot(ci) * ni + nj.dot(cj) * nj;
+            let y = range(&pi, nj, p0);
+            let eta = range(&pj, ni, p0);
+            let sy = if y[0] >= -tol {
+                1.0
+            } else if y[1] <= tol {
+                -1.0
+            } else {
+                return None;
+            };
+            let se = if eta[0] >= -tol {
+                1.0
+            } else if eta[1] <= tol {
+                -1.0
+            } else {
+                return None;
+            };
+            let flip = |r: [f64; 2], s: f64| {
+                if s > 0.0 {
+                    [r[0].max(0.0), r[1].max(0.0)]
+                } else {
+                    [(-r[1]).max(0.0), (-r[0]).max(0.0)]
+                }
+            };
+            let e = exact::a1f12_perpendicular(
+                range(&pi, ax, p0),
+                flip(y, sy),
+                range(&pj, ax, p0),
+                flip(eta, se),
+            );
+            let si = usize::from(se < 0.0);
+            let sj = usize::from(sy < 0.0);
+            return Some(((si, sj), e.a1f12, e.rounding));
+        }
+        return None;
+    }
+    let (c1, n1, r1) = i.whole_disk()?;
+    let (c2, n2, r2) = j.whole_disk()?;
+    let d = c2 - c1;
+    let h = n1.dot(d);
+    if n1.dot(n2).abs() > 1.0 - 1e-12 && (d - n1 * h).length() <= 1e-12 * d.length() && h.abs() > tol {
+        let si = usize::from(h < 0.0);
+        let sj = usize::from(n2.dot(-d) < 0.0);
+        let f = exact::c41_coaxial_disks(r1, r2, h.abs());
+        let a = PI * r1 * r1;
+        return Some(((si, sj), a * f, 1e-14 * a * f));
+    }
+    None
+}
+
+/// A_i F_ij per (side of i, side of j) by an outer Gauss rule of order q
+/// over i, the inner integral by [`point_gauss`] of the same order or in
+/// closed form.
+fn pair_gauss(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2], occluded: bool, q: usize) -> [Sides; 2] {
+    let (nodes, w) = rule(q);
+    let mut out = [[0.0; 2]; 2];
+    for (s, ws) in nodes.iter().zip(w) {
+        for (t, wt) in nodes.iter().zip(w) {
+            let QPoint { p, n, jac } = i.geom.at(*s, *t);
+            for (side, on) in sides.iter().enumerate() {
+                if !on {
+                    continue;
+                }
+                let ns = if side == 0 { n } else { -n };
+                let v = if occluded {
+                    point_gauss(ctx, p, Some(ns), i.prim, j, true, q)
+                } else {
+                    point_exact(p, Some(ns), j)
+                        .unwrap_or_else(|| point_gauss(ctx, p, Some(ns), i.prim, j, false, q))
+                };
+                out[side][0] += ws * wt * jac * v[0];
+                out[side][1] += ws * wt * jac * v[1];
+            }
+        }
+    }
+    out
+}
+
+/// A_i F_ij per (side of i, side of j) [m²], with the largest error
+/// estimate over the entries [m²]. `sides` says which sides of i are
+/// wanted (a sphere has only side 0).
+pub fn element_pair(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2]) -> ([Sides; 2], f64) {
+    let sides = if matches!(i.geom, Geom::SphereCell { .. }) {
+        [sides[0], false]
+    } else {
+        sides
+    };
+    let mut hull = i.geom.hull();
+    hull.extend(j.geom.hull());
+    let occluded = ctx.may_block(&hull, [i.prim, j.prim]);
+    if !occluded {
+        if let Some(((si, sj), v, err)) = pair_exact(&i.geom, &j.geom, ctx.tol) {
+            if err <= ctx.target_rel * v.abs() + ctx.target_abs * i.area {
+                let mut out = [[0.0; 2]; 2];
+                if sides[si] {
+                    out[si][sj] = v;
+                }
+                return (out, err);
+            }
+        }
+    }
+    let mut prev = pair_gauss(ctx, i, j, sides, occluded, 1);
+    let mut q = 2;
+    loop {
+        let cur = pair_gauss(ctx, i, j, sides, occluded, q);
+        let mut err = 0.0f64;
+        let mut big = 0.0f64;
+        for a in 0..2 {
+            for b in 0..2 {
+                err = err.max((cur[a][b] - prev[a][b]).abs());
+                big = big.max(cur[a][b].abs());
+            }
+        }
+        if err <= ctx.target_rel * big + ctx.target_abs * i.area || q >= ctx.max_order {
+            return (cur, err);
+        }
+        prev = cur;
+        q *= 2;
+    }
+}

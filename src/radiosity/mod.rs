@@ -1,0 +1,236 @@
+//! Radiosity: view factors between surfaces and a deterministic solution
+//! of (I − ρF)B = E for scenes whose surfaces are all diffuse, answering
+//! every sensor of the measurement vector with a discretisation-error
+//! estimate from one refinement (docs/radiosity.md).
+//!
+//! - `exact.rs`: closed forms (Howell C-11, C-14, C-41, B-13; Lambert's
+//!   contour formula; polygon solid angles).
+//! - `quadrature.rs`: Gauss–Legendre rules.
+//! - `element.rs`, `mesh.rs`: elements and the mesh with its halving.
+//! - `formfactor.rs`: view factors with visibility and error estimates.
+//! - `direct.rs`: direct light from point, spot, directional lights and
+//!   the environment.
+//! - `solve.rs`: nalgebra LU, CG; `system.rs`: assembling both levels.
+//! - `gather.rs`: the sensors' answers; `viewfactors.rs`: the
+//!   `viewfactors` command's matrix; `report.rs`: outputs.
+
+pub mod direct;
+pub mod element;
+pub mod exact;
+pub mod formfactor;
+pub mod gather;
+pub mod mesh;
+pub mod quadrature;
+pub mod report;
+pub mod solve;
+pub mod system;
+pub mod viewfactors;
+
+use crate::geometry::Shape;
+use crate::scene::{InputError, Scene};
+use crate::sensor::SensorKind;
+pub use solve::Method;
+
+/// The files a problem came from, for messages.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a> {
+    /// Scene file name.
+    pub scene_file: &'a str,
+    /// Sensor file name.
+    pub sensors_file: &'a str,
+}
+
+/// Settings of a radiosity run.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Largest coarse element [m]; `None`: 1/8 of the scene's diagonal.
+    /// The reported solution uses its halving.
+    pub max_element: Option<f64>,
+    /// Dense LU, CG, or by size.
+    pub method: Method,
+    /// Memory budget for the form-factor matrix [bytes].
+    pub memory_limit: u64,
+    /// Relative target for each view factor's quadrature error.
+    pub target_rel: f64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            max_element: None,
+            method: Method::Auto,
+            memory_limit: solve::DEFAULT_MEMORY_LIMIT,
+            target_rel: 1e-3,
+        }
+    }
+}
+
+/// One answered measurement.
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    /// Sensor (group) name.
+    pub sensor: String,
+    /// Bin.
+    pub bin: u32,
+    /// Value from the fine mesh (its unit).
+    pub value: f64,
+    /// Estimate of |value − exact|: |v_fine − v_coarse| plus the gather's
+    /// quadrature estimate (same unit). Not a standard error.
+    pub discretization_error: f64,
+    /// Unit symbol.
+    pub unit: &'static str,
+}
+
+/// A radiosity run's result.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Per measurement, in sensor and bin order.
+    pub measurements: Vec<Measurement>,
+    /// The coarse element size used [m].
+    pub max_element: f64,
+    /// Fine and coarse element counts.
+    pub elements: (usize, usize),
+    /// Unknowns (element sides) of the fine and coarse systems.
+    pub unknowns: (usize, usize),
+    /// "lu" or "cg" for the fine system.
+    pub method: &'static str,
+    /// Residuals of the fine and coarse solves.
+    pub residual: (f64, f64),
+    /// CG iterations of the fine solve.
+    pub iterations: usize,
+    /// Largest view-factor error estimate (relative to the smaller area).
+    pub form_factor_error: f64,
+    /// Seconds: form factors, solves, gathers, total.
+    pub seconds: [f64; 4],
+    /// Bytes of the fine form-factor matrix.
+    pub matrix_bytes: u64,
+}
+
+/// Which sensors the solver cannot answer: points inside spheres (their
+/// inside is not modelled) and two-sided patches on spheres.
+fn check_sensors(scene: &Scene, p: &Problem) -> Result<(), InputError> {
+    let inside = |x: glam::DVec3| {
+        scene.geometry.prims().iter().any(|pr| match pr.shape {
+            Shape::Sphere { center, radius } => (x - center).length() < radius,
+            _ => false,
+        })
+    };
+    for (k, g) in scene.sensors.iter().enumerate() {
+        let bad = match &g.kind {
+            SensorKind::Probe(pr) => pr.positions.iter().any(|x| inside(*x)),
+            SensorKind::Meter(m) => inside(m.position),
+            SensorKind::Camera(c) => inside(c.position),
+            SensorKind::Patches(pt) => {
+                pt.two_sided
+                    && pt
+                        .prims
+                        .iter()
+                        .any(|s| matches!(s, Shape::Sphere { .. }))
+            }
+        };
+        if bad {
+            return Err(InputError {
+                file: p.sensors_file.into(),
+                field: format!("sensors[{k}]"),
+                message: format!(
+                    "sensor \"{}\" looks at the inside of a sphere, which --estimator radiosity does not model (use --estimator bdpt)",
+                    g.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Failure of a radiosity run: bad input (exit 2) or a refusal (too
+/// large; also exit 2, the options can fix it).
+#[derive(Debug)]
+pub enum Error {
+    /// Input the method cannot handle, naming file and field.
+    Input(InputError),
+    /// The problem is too large for the chosen method.
+    Refused(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Input(e) => write!(f, "{e}"),
+            Error::Refused(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl From<InputError> for Error {
+    fn from(e: InputError) -> Self {
+        Error::Input(e)
+    }
+}
+
+/// The default coarse element size: 1/8 of the scene's diagonal [m].
+pub fn default_max_element(scene: &Scene) -> f64 {
+    2.0 * scene.radius / 1.001 / 8.0
+}
+
+/// Solve the scene and answer every sensor.
+pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
+    let t0 = std::time::Instant::now();
+    check_sensors(scene, p)?;
+    let max_element = o.max_element.unwrap_or_else(|| default_max_element(scene));
+    if !(max_element.is_finite() && max_element > 0.0) {
+        return Err(Error::Input(InputError {
+            file: "--max-element".into(),
+            field: String::new(),
+            message: format!("expected a positive length in metres, got {max_element}"),
+        }));
+    }
+    let coarse = mesh::count(scene, max_element);
+    if solve::Packed::bytes(4 * coarse) > o.memory_limit {
+        return Err(Error::Refused(format!(
+            "--max-element {max_element} m gives {} elements at the halved mesh: the form-factor matrix would need at least {:.1} GB (limit {:.1} GB); use a larger --max-element",
+            4 * coarse,
+            solve::Packed::bytes(4 * coarse) as f64 / 1e9,
+            o.memory_limit as f64 / 1e9
+        )));
+    }
+    let mesh = mesh::build(scene, p, max_element)?;
+    let ctx = formfactor::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
+    let solved = system::solve_mesh(&ctx, scene, &mesh, o.method, o.memory_limit)
+        .map_err(|r| Error::Refused(r.0))?;
+    let t2 = std::time::Instant::now();
+    let g = gather::Gather {
+        ctx: &ctx,
+        scene,
+        mesh: &mesh,
+        solved: &solved,
+    };
+    let mut measurements = Vec::new();
+    for group in &scene.sensors {
+        for (bin, a) in g.group(group).into_iter().enumerate() {
+            measurements.push(Measurement {
+                sensor: group.name.clone(),
+                bin: bin as u32,
+                value: a.fine,
+                discretization_error: (a.fine - a.coarse).abs() + a.quadrature,
+                unit: group.unit.symbol(),
+            });
+        }
+    }
+    Ok(Outcome {
+        measurements,
+        max_element,
+        elements: (mesh.elems.len(), mesh.coarse_count),
+        unknowns: (solved.fine.unknowns, solved.coarse.unknowns),
+        method: solved.fine.solution.method,
+        residual: (solved.fine.solution.residual, solved.coarse.solution.residual),
+        iterations: solved.fine.solution.iterations,
+        form_factor_error: solved.ff_error,
+        seconds: [
+            solved.ff_seconds,
+            solved.solve_seconds,
+            t2.elapsed().as_secs_f64(),
+            t0.elapsed().as_secs_f64(),
+        ],
+        matrix_bytes: solved.matrix_bytes,
+    })
+}

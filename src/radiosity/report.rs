@@ -1,0 +1,116 @@
+//! The radiosity measurement vector: the same rows as the Monte Carlo
+//! estimators (run/output.rs), with `std_error: null` and a
+//! `discretization_error`, and settings that say how the system was
+//! solved.
+
+use super::{Options, Outcome};
+use crate::run::output::{Measurements, Row};
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::io::{self, Write};
+
+/// What `notes` says about the error column.
+pub const ERROR_NOTE: &str = "radiosity: discretization_error is not a standard error: it is |v_h - v_2h| (the reported mesh h against its coarsening 2h, each coarse element the union of four reported ones) plus the quadrature error estimate of the gather, an estimate of |value - exact|; std_error is null";
+
+/// The rows (value, no standard error, the refinement estimate; `samples`
+/// is the number of elements of the reported mesh).
+pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
+    o.measurements
+        .iter()
+        .map(|m| Row {
+            sensor: &m.sensor,
+            bin: m.bin,
+            value: Some(m.value),
+            std_error: None,
+            unit: m.unit,
+            samples: o.elements.0 as u64,
+            unreachable: None,
+            discretization_error: Some(m.discretization_error),
+        })
+        .collect()
+}
+
+/// Settings as written to outputs.
+pub fn settings_json(opts: &Options, o: &Outcome) -> Value {
+    json!({
+        "estimator": "radiosity",
+        "max_element": o.max_element,
+        "elements": o.elements.0,
+        "coarse_elements": o.elements.1,
+        "unknowns": o.unknowns.0,
+        "solver": o.method,
+        "residual": o.residual.0,
+        "coarse_residual": o.residual.1,
+        "cg_iterations": o.iterations,
+        "form_factor_error": o.form_factor_error,
+        "form_factor_target": opts.target_rel,
+        "matrix_bytes": o.matrix_bytes,
+    })
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    measurements: Measurements<'a>,
+    notes: Vec<String>,
+    radsense: &'static str,
+    scene: &'a str,
+    sensors: &'a str,
+    settings: Value,
+    time_s: f64,
+}
+
+/// Write the JSON measurement vector.
+pub fn write_json(
+    w: &mut dyn Write,
+    scene: &str,
+    sensors: &str,
+    opts: &Options,
+    o: &Outcome,
+    rows: &[Row],
+) -> io::Result<()> {
+    let r = Report {
+        measurements: Measurements(rows),
+        notes: vec![ERROR_NOTE.to_string()],
+        radsense: env!("CARGO_PKG_VERSION"),
+        scene,
+        sensors,
+        settings: settings_json(opts, o),
+        time_s: o.seconds[3],
+    };
+    serde_json::to_writer_pretty(&mut *w, &r)?;
+    w.write_all(b"\n")
+}
+
+/// A table for people.
+pub fn write_table(w: &mut dyn Write, scene: &str, sensors: &str, o: &Outcome) -> io::Result<()> {
+    writeln!(
+        w,
+        "radsense {}: {scene} + {sensors}  [radiosity, {} elements ({} coarse), {} unknowns, {}, residual {:.1e}]",
+        env!("CARGO_PKG_VERSION"),
+        o.elements.0,
+        o.elements.1,
+        o.unknowns.0,
+        o.method,
+        o.residual.0
+    )?;
+    let wd = o.measurements.iter().map(|m| m.sensor.len()).max().unwrap_or(6).max(6);
+    writeln!(w, "{:<wd$} {:>5} {:>14} {:>12} {:>8}  {:<13}", "sensor", "bin", "value", "discr_error", "rel", "unit")?;
+    for m in &o.measurements {
+        let rel = if m.value != 0.0 {
+            format!("{:.2e}", m.discretization_error / m.value.abs())
+        } else {
+            "-".into()
+        };
+        writeln!(
+            w,
+            "{:<wd$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13}",
+            m.sensor, m.bin, m.value, m.discretization_error, rel, m.unit
+        )?;
+    }
+    writeln!(
+        w,
+        "form factors {:.2} s, solves {:.2} s, gathers {:.2} s, total {:.2} s",
+        o.seconds[0], o.seconds[1], o.seconds[2], o.seconds[3]
+    )?;
+    writeln!(w, "note: {ERROR_NOTE}")
+}

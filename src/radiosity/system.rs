@@ -1,0 +1,293 @@
+//! The element sides that exchange light, their form-factor matrix G = A F
+//! on the fine mesh, its aggregation to the coarse mesh (the coarse
+//! elements are unions of fine ones, so G_coarse is a sum of G_fine
+//! entries), and the two solutions.
+
+use super::direct;
+use super::formfactor::{element_pair, Ctx};
+use super::mesh::{Element, Mesh};
+use super::solve::{solve, Method, Packed, Refused, Solution};
+use rayon::prelude::*;
+
+/// One level (fine or coarse) solved.
+#[derive(Clone, Debug)]
+pub struct Level {
+    /// Radiosity B per element and side [W m⁻²] (sides that exchange no
+    /// light have B = emission + ρ · direct).
+    pub b: Vec<[f64; 2]>,
+    /// Irradiance H per element and side [W m⁻²].
+    pub h: Vec<[f64; 2]>,
+    /// How the system was solved.
+    pub solution: Solution,
+    /// Unknowns.
+    pub unknowns: usize,
+}
+
+/// Both levels and what it took.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    /// The fine mesh (the reported values).
+    pub fine: Level,
+    /// The coarse mesh (for the refinement estimate).
+    pub coarse: Level,
+    /// Largest view-factor error estimate relative to the row's area.
+    pub ff_error: f64,
+    /// Seconds spent on form factors.
+    pub ff_seconds: f64,
+    /// Seconds spent solving both levels.
+    pub solve_seconds: f64,
+    /// Bytes of the fine G.
+    pub matrix_bytes: u64,
+}
+
+/// Sides that can see other geometry: a point of some other primitive's
+/// bounding box lies strictly in front of the side's plane (spheres: the
+/// outside only).
+pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
+    let prims = ctx.geometry.prims();
+    let tol = 1e-9 * ctx.geometry_diagonal();
+    let boxes: Vec<(u32, glam::DVec3, glam::DVec3)> = prims
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let (lo, hi) = p.shape.bounds();
+            (k as u32, lo, hi)
+        })
+        .collect();
+    elems
+        .iter()
+        .map(|e| {
+            let Some(n) = e.geom.plane_normal() else {
+                return [prims.len() > 1, false];
+            };
+            let c = e.geom.center();
+            let mut out = [false; 2];
+            for &(k, lo, hi) in &boxes {
+                if Some(k) == e.prim {
+                    continue;
+                }
+                // The largest and smallest of n·(corner − c) over the box.
+                let mid = 0.5 * (lo + hi) - c;
+                let half = 0.5 * (hi - lo);
+                let centre = n.dot(mid);
+                let reach = n.abs().dot(half);
+                out[0] |= centre + reach > tol;
+                out[1] |= centre - reach < -tol;
+            }
+            out
+        })
+        .collect()
+}
+
+/// Build G over the active sides of `elems` (pairs i < j once; both
+/// directions from reciprocity). Returns (G, index of each side, largest
+/// relative error).
+pub fn form_factors(
+    ctx: &Ctx,
+    elems: &[Element],
+    active: &[[bool; 2]],
+    memory_limit: u64,
+) -> Result<(Packed, Vec<[Option<usize>; 2]>, f64), Refused> {
+    let mut index = Vec::with_capacity(elems.len());
+    let mut n = 0;
+    for a in active {
+        let mut ix = [None; 2];
+        for s in 0..2 {
+            if a[s] {
+                ix[s] = Some(n);
+                n += 1;
+            }
+        }
+        index.push(ix);
+    }
+    let bytes = Packed::bytes(n);
+    if bytes > memory_limit {
+        return Err(Refused(format!(
+            "{n} element sides need {:.1} GB for the form-factor matrix G = AF (one triangle, f64), over the limit of {:.1} GB: use a larger --max-element (hierarchical radiosity, which would avoid the n² matrix, is not implemented)",
+            bytes as f64 / 1e9,
+            memory_limit as f64 / 1e9
+        )));
+    }
+    // Rows of element i's sides: compute all pairs (i, j > i) in parallel.
+    let rows: Vec<(Vec<(usize, usize, f64)>, f64)> = (0..elems.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut out = Vec::new();
+            let mut worst = 0.0f64;
+            if index[i] == [None, None] {
+                return (out, worst);
+            }
+            for j in i + 1..elems.len() {
+                if index[j] == [None, None] {
+                    continue;
+                }
+                let (v, err) = element_pair(ctx, &elems[i], &elems[j], active[i]);
+                worst = worst.max(err / elems[i].area.min(elems[j].area));
+                for si in 0..2 {
+                    for sj in 0..2 {
+                        if let (Some(a), Some(b), true) = (index[i][si], index[j][sj], v[si][sj] != 0.0) {
+                            out.push((a, b, v[si][sj]));
+                        }
+                    }
+                }
+            }
+            (out, worst)
+        })
+        .collect();
+    let mut g = Packed::zeros(n);
+    let mut worst = 0.0f64;
+    for (entries, w) in rows {
+        worst = worst.max(w);
+        for (a, b, v) in entries {
+            g.add(a, b, v);
+        }
+    }
+    Ok((g, index, worst))
+}
+
+/// Solve one level: G over the level's sides, per-element direct
+/// irradiance, areas and reflectances.
+fn level(
+    g: &Packed,
+    index: &[[Option<usize>; 2]],
+    elems: &[(f64, f64, [f64; 2])],
+    direct: &[[f64; 2]],
+    env: f64,
+    method: Method,
+    memory_limit: u64,
+) -> Result<Level, Refused> {
+    let n = g.n;
+    let mut area = vec![0.0; n];
+    let mut rho = vec![0.0; n];
+    let mut e = vec![0.0; n];
+    let sums = g.row_sums();
+    let sky = |k: usize, a: f64| env * std::f64::consts::PI * (1.0 - sums[k] / a).max(0.0);
+    for (i, ix) in index.iter().enumerate() {
+        let (a, r, emit) = elems[i];
+        for s in 0..2 {
+            if let Some(k) = ix[s] {
+                area[k] = a;
+                rho[k] = r;
+                e[k] = emit[s] + r * (direct[i][s] + sky(k, a));
+            }
+        }
+    }
+    let solution = solve(g, &area, &rho, &e, method, memory_limit)?;
+    let gb = g.matvec(&solution.b);
+    let mut b = Vec::with_capacity(index.len());
+    let mut h = Vec::with_capacity(index.len());
+    for (i, ix) in index.iter().enumerate() {
+        let (a, r, emit) = elems[i];
+        let mut bi = [0.0; 2];
+        let mut hi = [0.0; 2];
+        for s in 0..2 {
+            match ix[s] {
+                Some(k) => {
+                    hi[s] = direct[i][s] + sky(k, a) + gb[k] / a;
+                    bi[s] = solution.b[k];
+                }
+                None => {
+                    hi[s] = direct[i][s] + env * std::f64::consts::PI;
+                    bi[s] = emit[s] + r * hi[s];
+                }
+            }
+        }
+        b.push(bi);
+        h.push(hi);
+    }
+    Ok(Level {
+        b,
+        h,
+        unknowns: n,
+        solution,
+    })
+}
+
+/// Form factors on the fine mesh, aggregation, direct light, both solves.
+pub fn solve_mesh(
+    ctx: &Ctx,
+    scene: &crate::scene::Scene,
+    mesh: &Mesh,
+    method: Method,
+    memory_limit: u64,
+) -> Result<Solved, Refused> {
+    let t0 = std::time::Instant::now();
+    let active = active_sides(ctx, &mesh.elems);
+    let (g, index, ff_error) = form_factors(ctx, &mesh.elems, &active, memory_limit)?;
+    let direct: Vec<[f64; 2]> = mesh
+        .elems
+        .par_iter()
+        .map(|e| direct::delta_on(ctx, scene, e).0)
+        .collect();
+    let ff_seconds = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let env = direct::environment(scene);
+    let props: Vec<(f64, f64, [f64; 2])> =
+        mesh.elems.iter().map(|e| (e.area, e.rho, e.emit)).collect();
+    let fine = level(&g, &index, &props, &direct, env, method, memory_limit)?;
+
+    // Coarse: a side is active if any quarter's is; G and direct light
+    // aggregate exactly (area-weighted for the direct irradiance).
+    let nc = mesh.coarse_count;
+    let mut cactive = vec![[false; 2]; nc];
+    let mut cprops = vec![(0.0, 0.0, [0.0; 2]); nc];
+    let mut cdirect = vec![[0.0; 2]; nc];
+    for (i, e) in mesh.elems.iter().enumerate() {
+        let c = e.coarse as usize;
+        for s in 0..2 {
+            cactive[c][s] |= active[i][s];
+            cdirect[c][s] += e.area * direct[i][s];
+        }
+        cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit);
+    }
+    for c in 0..nc {
+        for s in 0..2 {
+            cdirect[c][s] /= cprops[c].0;
+        }
+    }
+    let mut cindex = Vec::with_capacity(nc);
+    let mut m = 0;
+    for a in &cactive {
+        let mut ix = [None; 2];
+        for s in 0..2 {
+            if a[s] {
+                ix[s] = Some(m);
+                m += 1;
+            }
+        }
+        cindex.push(ix);
+    }
+    let mut gc = Packed::zeros(m);
+    for (i, ei) in mesh.elems.iter().enumerate() {
+        for si in 0..2 {
+            let Some(a) = index[i][si] else { continue };
+            let Some(ca) = cindex[ei.coarse as usize][si] else { continue };
+            for (j, ej) in mesh.elems.iter().enumerate().skip(i) {
+                for sj in 0..2 {
+                    if j == i && sj < si {
+                        continue;
+                    }
+                    let Some(b) = index[j][sj] else { continue };
+                    let Some(cb) = cindex[ej.coarse as usize][sj] else { continue };
+                    let v = g.get(a, b);
+                    if v != 0.0 {
+                        // An off-diagonal fine pair inside one coarse pair
+                        // appears once in the fine triangle but twice in
+                        // the coarse one when ca == cb.
+                        let w = if ca == cb && a != b { 2.0 * v } else { v };
+                        gc.add(ca, cb, w);
+                    }
+                }
+            }
+        }
+    }
+    let coarse = level(&gc, &cindex, &cprops, &cdirect, env, method, memory_limit)?;
+    Ok(Solved {
+        fine,
+        coarse,
+        ff_error,
+        ff_seconds,
+        solve_seconds: t1.elapsed().as_secs_f64(),
+        matrix_bytes: Packed::bytes(g.n),
+    })
+}
