@@ -39,7 +39,124 @@ enum Command {
     Bench(BenchArgs),
     /// Run the analytic cases with every estimator and print the validation table.
     Validate(ValidateArgs),
+    // --- radiosity block (issue 13) ---
+    /// View factors F_ij between the patch bins of a sensor file, or between the scene's shapes.
+    Viewfactors(ViewfactorsArgs),
+    // --- end radiosity block ---
 }
+
+// --- radiosity block (issue 13) ---
+#[derive(Args, Debug)]
+struct ViewfactorsArgs {
+    /// Scene file (JSON).
+    scene: PathBuf,
+    /// Sensor file: view factors between its patch bins (`sensor[bin]`); without it, between shapes.
+    #[arg(long)]
+    sensors: Option<PathBuf>,
+    /// Write the matrix to this file: JSON, or CSV if it ends in .csv (default: JSON on standard output).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Worker threads.
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SolverArg {
+    Auto,
+    Dense,
+    Iterative,
+}
+
+fn cmd_viewfactors(a: ViewfactorsArgs) -> Result<(), Failure> {
+    let pool = pool(a.threads)?;
+    let scene_name = a.scene.display().to_string();
+    let st = read(&a.scene)?;
+    let sd = parse_scene(&st, &scene_name)?;
+    let (ss, sensors_name) = match &a.sensors {
+        Some(p) => (parse_sensors(&read(p)?, &p.display().to_string(), &sd)?, p.display().to_string()),
+        None => (parse_sensors(r#"{"sensors": []}"#, "(none)", &sd)?, String::new()),
+    };
+    let scene = Scene::build(&sd, &ss)?;
+    let m = pool.install(|| crate::radiosity::viewfactors::compute(&scene, a.sensors.is_some(), &sensors_name))?;
+    let csv = a.output.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")));
+    let render = |w: &mut dyn Write| -> std::io::Result<()> {
+        if csv {
+            crate::radiosity::viewfactors::write_csv(w, &m)
+        } else {
+            serde_json::to_writer_pretty(&mut *w, &m)?;
+            w.write_all(b"\n")
+        }
+    };
+    match &a.output {
+        Some(path) => run::output::write_atomically_with(path, &mut |w| render(w)).map_err(|e| Failure {
+            code: 1,
+            message: format!("{}: cannot write output: {e}", path.display()),
+        }),
+        None => {
+            let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+            render(&mut out).and_then(|()| out.flush()).map_err(|e| Failure {
+                code: 1,
+                message: format!("cannot write to standard output: {e}"),
+            })
+        }
+    }
+}
+
+fn cmd_run_radiosity(a: &RunArgs, scene: &Scene, names: &(String, String)) -> Result<(), Failure> {
+    use crate::radiosity::{self, report, Method, Options, Problem};
+    let opts = Options {
+        max_element: a.max_element,
+        method: match a.solver {
+            SolverArg::Auto => Method::Auto,
+            SolverArg::Dense => Method::Dense,
+            SolverArg::Iterative => Method::Iterative,
+        },
+        ..Options::default()
+    };
+    let problem = Problem {
+        scene_file: &names.0,
+        sensors_file: &names.1,
+    };
+    let pool = pool(a.threads)?;
+    let o = pool
+        .install(|| radiosity::run(scene, &problem, &opts))
+        .map_err(|e| usage(e.to_string()))?;
+    let rows = report::rows(&o);
+    let render = |f: FormatArg, w: &mut dyn Write| -> std::io::Result<()> {
+        match f {
+            FormatArg::Json => report::write_json(w, &names.0, &names.1, &opts, &o, &rows),
+            FormatArg::Csv => output::write_csv(w, &rows),
+            FormatArg::Table => report::write_table(w, &names.0, &names.1, &o),
+        }
+    };
+    let print = |f: FormatArg| -> Result<(), Failure> {
+        let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+        match render(f, &mut out).and_then(|()| out.flush()) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure {
+                code: 1,
+                message: format!("cannot write to standard output: {e}"),
+            }),
+            _ => Ok(()),
+        }
+    };
+    match &a.output {
+        Some(path) => {
+            let format = a.format.unwrap_or(FormatArg::Json);
+            run::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| Failure {
+                code: 1,
+                message: format!("{}: cannot write output: {e}", path.display()),
+            })?;
+            if !a.quiet {
+                print(FormatArg::Table)?;
+            }
+        }
+        None if !a.quiet || a.format.is_some() => print(a.format.unwrap_or(FormatArg::Table))?,
+        None => {}
+    }
+    Ok(())
+}
+// --- end radiosity block ---
 
 #[derive(Args, Debug)]
 struct ValidateArgs {
@@ -62,6 +179,10 @@ enum EstimatorArg {
     Bdpt,
     Path,
     Light,
+    // --- radiosity block (issue 13) ---
+    /// Deterministic radiosity (diffuse scenes only).
+    Radiosity,
+    // --- end radiosity block ---
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -139,6 +260,14 @@ struct RunArgs {
     /// No progress bar and no table.
     #[arg(short, long)]
     quiet: bool,
+    // --- radiosity block (issue 13) ---
+    /// Radiosity: largest coarse element [m] (default: 1/8 of the scene's diagonal); the reported mesh halves it.
+    #[arg(long)]
+    max_element: Option<f64>,
+    /// Radiosity: dense LU up to 3000 unknowns and CG beyond (auto), or either.
+    #[arg(long, value_enum, default_value = "auto")]
+    solver: SolverArg,
+    // --- end radiosity block ---
 }
 
 #[derive(Args, Debug)]
@@ -315,6 +444,11 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     for w in &scene.warnings {
         eprintln!("radsense: warning: {w}");
     }
+    // --- radiosity block (issue 13) ---
+    if matches!(a.estimator, EstimatorArg::Radiosity) {
+        return cmd_run_radiosity(&a, &scene, &names);
+    }
+    // --- end radiosity block ---
     // Checked before the run: no camera is bad input, not a late failure.
     let previews = a
         .preview
@@ -338,6 +472,7 @@ fn cmd_run(a: RunArgs) -> Result<(), Failure> {
                 EstimatorArg::Bdpt => Strategies::Bdpt,
                 EstimatorArg::Path => Strategies::Path,
                 EstimatorArg::Light => Strategies::Light,
+                EstimatorArg::Radiosity => unreachable!("handled above"),
             },
             heuristic: match a.mis {
                 MisArg::Balance => Heuristic::Balance,
@@ -545,6 +680,7 @@ pub fn main_from_env() -> i32 {
         Command::Run(a) => cmd_run(a),
         Command::Bench(a) => cmd_bench(a),
         Command::Validate(a) => cmd_validate(a),
+        Command::Viewfactors(a) => cmd_viewfactors(a), // radiosity block (issue 13)
     };
     match r {
         Ok(()) => 0,

@@ -33,13 +33,16 @@ pub fn mean_over(ctx: &Ctx, e: &Element, f: &dyn Fn(&QPoint) -> [f64; 2]) -> Sid
         }
         [s[0] / e.area, s[1] / e.area]
     };
-    let mut prev = q_at(1);
-    let mut q = 2;
+    // From orders 4 and 8: a shadow edge can make orders 1 and 2 agree by
+    // chance.
+    let mut prev = q_at(4);
+    let mut q = 8;
     loop {
         let cur = q_at(q);
         let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
         let big = cur[0].abs().max(cur[1].abs());
-        if err <= ctx.target_rel * big + 1e-12 * big || q >= ctx.max_order.max(16) {
+        // Direct light is linear in the element count: held to 1e-6.
+        if err <= ctx.target_rel.min(1e-6) * big + 1e-12 * big || q >= 64 {
             return (cur, err);
         }
         prev = cur;

@@ -46,6 +46,10 @@ pub struct Ctx<'a> {
     pub target_abs: f64,
     /// Highest Gauss order per dimension.
     pub max_order: usize,
+    /// Highest order when something may block (the integrand is then
+    /// discontinuous and Gauss rules converge slowly: each order costs
+    /// q⁴ shadow rays).
+    pub max_order_occluded: usize,
 }
 
 impl<'a> Ctx<'a> {
@@ -79,6 +83,7 @@ impl<'a> Ctx<'a> {
             target_rel,
             target_abs,
             max_order,
+            max_order_occluded: max_order.min(8),
         }
     }
 
@@ -174,9 +179,81 @@ fn point_gauss(
     out
 }
 
-/// The exact point-to-element value, if the element is a polygon or a
-/// whole disk in a parallel plane and nothing can block.
+/// A whole sphere seen from an outside point `x`: the solid angle
+/// 2π(1 − cos α), sin α = r/d, or the view factor from a differential
+/// element with normal `n`, (1/π) ∫_cone max(0, n·ω) dω, integrated over
+/// the azimuth in closed form (∫₀^{2π} max(0, a + b cos ψ) dψ) and over the
+/// cone's polar angle by a 64-point Gauss rule split where the horizon
+/// starts to cut. When the sphere is wholly above the horizon this is the
+/// closed form cos φ (r/d)² (Howell's catalogue, section B, differential
+/// element to a sphere).
+fn point_sphere(x: DVec3, n: Option<DVec3>, center: DVec3, r: f64) -> Option<f64> {
+    let d = center - x;
+    let dist = d.length();
+    if dist <= r {
+        return None;
+    }
+    let w = d / dist;
+    let sin_a = r / dist;
+    let cos_a = (1.0 - sin_a * sin_a).sqrt();
+    let Some(n) = n else {
+        return Some(2.0 * PI * sin_a * sin_a / (1.0 + cos_a));
+    };
+    let nw = n.dot(w);
+    let nperp = (1.0 - nw * nw).max(0.0).sqrt();
+    let alpha = sin_a.asin();
+    // Wholly above the horizon: cos φ (r/d)².
+    if nw >= 0.0 && nw.acos() + alpha <= 0.5 * PI {
+        return Some(nw * sin_a * sin_a);
+    }
+    if nw <= 0.0 && (-nw).acos() + alpha <= 0.5 * PI {
+        return Some(0.0);
+    }
+    // I(θ) = ∫ max(0, a + b cos ψ) dψ with a = cos θ n_w, b = sin θ n_⊥.
+    let inner = |t: f64| {
+        let (a, b) = (t.cos() * nw, t.sin() * nperp);
+        if a >= b {
+            2.0 * PI * a
+        } else if a <= -b {
+            0.0
+        } else {
+            let psi = (-a / b).acos();
+            2.0 * (a * psi + b * psi.sin())
+        }
+    };
+    // The kink a = ±b: tan θ = |n_w| / n_⊥.
+    let kink = (nw.abs() / nperp.max(f64::MIN_POSITIVE)).atan();
+    let mut cuts = vec![0.0, alpha];
+    if kink > 0.0 && kink < alpha {
+        cuts.insert(1, kink);
+    }
+    let (nodes, wts) = super::quadrature::rule(64);
+    let mut f = 0.0;
+    for k in 0..cuts.len() - 1 {
+        let (lo, hi) = (cuts[k], cuts[k + 1]);
+        for (t, wt) in nodes.iter().zip(wts) {
+            let th = lo + t * (hi - lo);
+            f += wt * (hi - lo) * th.sin() * inner(th);
+        }
+    }
+    Some(f / PI)
+}
+
+/// The exact point-to-element value, if the element is a polygon, a whole
+/// disk in a parallel plane or a whole sphere and nothing can block.
 fn point_exact(x: DVec3, n: Option<DVec3>, j: &Element) -> Option<Sides> {
+    if let Geom::SphereCell {
+        center,
+        radius,
+        z,
+        phi,
+    } = j.geom
+    {
+        if z == [-1.0, 1.0] && phi == [0.0, 2.0 * PI] {
+            return point_sphere(x, n, center, radius).map(|v| [v, 0.0]);
+        }
+        return None;
+    }
     let nj = j.geom.plane_normal()?;
     let c = j.geom.center();
     let side = side_seen(nj, c - x);
@@ -226,13 +303,16 @@ pub fn point_to_element(
             return (v, 1e-14 * (v[0] + v[1]));
         }
     }
-    let mut prev = point_gauss(ctx, x, n, from, j, occluded, 1);
-    let mut q = 2;
+    // Orders 1 and 2 can agree by chance across a shadow edge or the
+    // horizon: start from 4 and 8.
+    let mut prev = point_gauss(ctx, x, n, from, j, occluded, 4);
+    let mut q = 8;
     loop {
         let cur = point_gauss(ctx, x, n, from, j, occluded, q);
         let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
         let big = cur[0].abs().max(cur[1].abs());
-        if err <= ctx.target_rel * big + ctx.target_abs || q >= ctx.max_order {
+        let top = if occluded { ctx.max_order_occluded } else { ctx.max_order };
+        if err <= ctx.target_rel * big + ctx.target_abs || q >= top {
             return (cur, err);
         }
         prev = cur;
@@ -397,8 +477,11 @@ pub fn element_pair(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2]) -> ([
             }
         }
     }
-    let mut prev = pair_gauss(ctx, i, j, sides, occluded, 1);
-    let mut q = 2;
+    // Occluded pairs cost q⁴ rays: start from orders 2 and 4 (and from 1
+    // and 2 for smooth, unoccluded integrands).
+    let first = if occluded { 2 } else { 1 };
+    let mut prev = pair_gauss(ctx, i, j, sides, occluded, first);
+    let mut q = 2 * first;
     loop {
         let cur = pair_gauss(ctx, i, j, sides, occluded, q);
         let mut err = 0.0f64;
@@ -409,7 +492,8 @@ pub fn element_pair(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2]) -> ([
                 big = big.max(cur[a][b].abs());
             }
         }
-        if err <= ctx.target_rel * big + ctx.target_abs * i.area || q >= ctx.max_order {
+        let top = if occluded { ctx.max_order_occluded } else { ctx.max_order };
+        if err <= ctx.target_rel * big + ctx.target_abs * i.area || q >= top {
             return (cur, err);
         }
         prev = cur;

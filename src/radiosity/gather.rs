@@ -98,6 +98,7 @@ impl Gather<'_> {
                     continue;
                 };
                 let c = el.coarse as usize;
+                out[bin as usize].quadrature += el.area * self.solved.direct_error[e as usize];
                 for &s in sides {
                     out[bin as usize].fine += el.area * self.solved.fine.h[e as usize][s];
                     out[bin as usize].coarse += el.area * self.solved.coarse.h[c][s];
@@ -107,7 +108,7 @@ impl Gather<'_> {
         for (k, a) in out.iter_mut().enumerate() {
             a.fine *= p.weights[k];
             a.coarse *= p.weights[k];
-            a.quadrature = self.solved.ff_error * a.fine.abs();
+            a.quadrature = a.quadrature * p.weights[k] + self.solved.ff_error * a.fine.abs();
         }
         out
     }
@@ -187,8 +188,10 @@ impl Gather<'_> {
         let env = environment(self.scene);
         let mut a = Answer::default();
         let mut seen = 0.0;
+        let mut seen_err = 0.0;
         for (j, el) in self.mesh.elems.iter().enumerate() {
             let (v, err) = point_to_element(self.ctx, x, n, None, el);
+            seen_err += err;
             for (s, val) in v.iter().enumerate() {
                 if *val == 0.0 {
                     continue;
@@ -209,10 +212,11 @@ impl Gather<'_> {
                 None => fluence_direct(self.ctx, l, x),
             };
         }
-        let sky = match n {
-            Some(_) => env * PI * (1.0 - seen).max(0.0),
-            None => env * (4.0 * PI - seen).max(0.0),
+        let (sky, sky_err) = match n {
+            Some(_) => (env * PI * (1.0 - seen).max(0.0), env * PI * seen_err),
+            None => (env * (4.0 * PI - seen).max(0.0), env * seen_err),
         };
+        a.quadrature += sky_err;
         a.fine += direct + sky;
         a.coarse += direct + sky;
         a
@@ -320,13 +324,7 @@ fn fluence_direct(ctx: &Ctx, l: &Light, x: DVec3) -> f64 {
                 0.0
             }
         }
-        Light::Directional(d) => {
-            if g.escapes(x, None, d.toward_light()) {
-                d.irradiance
-            } else {
-                0.0
-            }
-        }
+        Light::Directional(d) if g.escapes(x, None, d.toward_light()) => d.irradiance,
         _ => 0.0,
     }
 }

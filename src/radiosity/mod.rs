@@ -24,6 +24,7 @@ pub mod quadrature;
 pub mod report;
 pub mod solve;
 pub mod system;
+pub mod verify;
 pub mod viewfactors;
 
 use crate::geometry::Shape;
@@ -198,8 +199,10 @@ pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
     let solved = system::solve_mesh(&ctx, scene, &mesh, o.method, o.memory_limit)
         .map_err(|r| Error::Refused(r.0))?;
     let t2 = std::time::Instant::now();
+    // Gathers are linear in the element count: a tighter target.
+    let gctx = formfactor::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);
     let g = gather::Gather {
-        ctx: &ctx,
+        ctx: &gctx,
         scene,
         mesh: &mesh,
         solved: &solved,

@@ -138,6 +138,14 @@ pub fn solve(
     memory_limit: u64,
 ) -> Result<Solution, Refused> {
     let n = g.n;
+    if n == 0 {
+        return Ok(Solution {
+            b: Vec::new(),
+            method: "none",
+            residual: 0.0,
+            iterations: 0,
+        });
+    }
     let dense = match method {
         Method::Auto => n <= DENSE_MAX,
         Method::Dense => true,

@@ -38,6 +38,9 @@ pub struct Solved {
     pub solve_seconds: f64,
     /// Bytes of the fine G.
     pub matrix_bytes: u64,
+    /// Quadrature error estimate of each fine element's direct irradiance
+    /// [W m⁻²].
+    pub direct_error: Vec<f64>,
 }
 
 /// Sides that can see other geometry: a point of some other primitive's
@@ -79,15 +82,18 @@ pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
         .collect()
 }
 
-/// Build G over the active sides of `elems` (pairs i < j once; both
-/// directions from reciprocity). Returns (G, index of each side, largest
-/// relative error).
+/// G, the unknown index of each element side, and the largest relative
+/// view-factor error.
+pub type FormFactors = (Packed, Vec<[Option<usize>; 2]>, f64);
+
+/// Build G = A F over the active sides of `elems`, each pair i < j once
+/// (both directions from reciprocity), see [`FormFactors`].
 pub fn form_factors(
     ctx: &Ctx,
     elems: &[Element],
     active: &[[bool; 2]],
     memory_limit: u64,
-) -> Result<(Packed, Vec<[Option<usize>; 2]>, f64), Refused> {
+) -> Result<FormFactors, Refused> {
     let mut index = Vec::with_capacity(elems.len());
     let mut n = 0;
     for a in active {
@@ -108,15 +114,36 @@ pub fn form_factors(
             memory_limit as f64 / 1e9
         )));
     }
-    // Rows of element i's sides: compute all pairs (i, j > i) in parallel.
-    let rows: Vec<(Vec<(usize, usize, f64)>, f64)> = (0..elems.len())
+    // Element i's rows (its sides) are contiguous in the packed triangle:
+    // cut the storage into one chunk per element and fill them in parallel.
+    let mut g = Packed::zeros(n);
+    let starts: Vec<usize> = index
+        .iter()
+        .map(|ix| ix[0].or(ix[1]).map_or(usize::MAX, |a| g.row_start(a)))
+        .collect();
+    let mut chunks: Vec<(usize, &mut [f64])> = Vec::with_capacity(elems.len());
+    let mut rest: &mut [f64] = &mut g.data;
+    let mut offset = 0;
+    for i in 0..elems.len() {
+        if starts[i] == usize::MAX {
+            continue;
+        }
+        let next = (i + 1..elems.len())
+            .map(|k| starts[k])
+            .find(|&s| s != usize::MAX)
+            .unwrap_or(offset + rest.len());
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(next - offset);
+        chunks.push((i, head));
+        rest = tail;
+        offset = next;
+    }
+    let packed_n = n;
+    let worst = chunks
         .into_par_iter()
-        .map(|i| {
-            let mut out = Vec::new();
+        .map(|(i, chunk)| {
+            let base = starts[i];
+            let row_start = |a: usize| a * (2 * packed_n - a + 1) / 2;
             let mut worst = 0.0f64;
-            if index[i] == [None, None] {
-                return (out, worst);
-            }
             for j in i + 1..elems.len() {
                 if index[j] == [None, None] {
                     continue;
@@ -125,23 +152,15 @@ pub fn form_factors(
                 worst = worst.max(err / elems[i].area.min(elems[j].area));
                 for si in 0..2 {
                     for sj in 0..2 {
-                        if let (Some(a), Some(b), true) = (index[i][si], index[j][sj], v[si][sj] != 0.0) {
-                            out.push((a, b, v[si][sj]));
+                        if let (Some(a), Some(b)) = (index[i][si], index[j][sj]) {
+                            chunk[row_start(a) - base + b - a] += v[si][sj];
                         }
                     }
                 }
             }
-            (out, worst)
+            worst
         })
-        .collect();
-    let mut g = Packed::zeros(n);
-    let mut worst = 0.0f64;
-    for (entries, w) in rows {
-        worst = worst.max(w);
-        for (a, b, v) in entries {
-            g.add(a, b, v);
-        }
-    }
+        .reduce(|| 0.0, f64::max);
     Ok((g, index, worst))
 }
 
@@ -214,11 +233,11 @@ pub fn solve_mesh(
     let t0 = std::time::Instant::now();
     let active = active_sides(ctx, &mesh.elems);
     let (g, index, ff_error) = form_factors(ctx, &mesh.elems, &active, memory_limit)?;
-    let direct: Vec<[f64; 2]> = mesh
+    let (direct, direct_error): (Vec<[f64; 2]>, Vec<f64>) = mesh
         .elems
         .par_iter()
-        .map(|e| direct::delta_on(ctx, scene, e).0)
-        .collect();
+        .map(|e| direct::delta_on(ctx, scene, e))
+        .unzip();
     let ff_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let env = direct::environment(scene);
@@ -241,8 +260,8 @@ pub fn solve_mesh(
         cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit);
     }
     for c in 0..nc {
-        for s in 0..2 {
-            cdirect[c][s] /= cprops[c].0;
+        for d in cdirect[c].iter_mut() {
+            *d /= cprops[c].0;
         }
     }
     let mut cindex = Vec::with_capacity(nc);
@@ -289,5 +308,6 @@ pub fn solve_mesh(
         ff_seconds,
         solve_seconds: t1.elapsed().as_secs_f64(),
         matrix_bytes: Packed::bytes(g.n),
+        direct_error,
     })
 }

@@ -1,0 +1,209 @@
+//! Radiosity (issue 13): exact view factors, reciprocity and closure, the
+//! diffuse analytic cases of docs/validation.md, BDPT against radiosity on
+//! the Cornell room, and bad input.
+
+use radsense::cli::load_files;
+use radsense::radiosity::exact::{c11_parallel_rectangles, c14_perpendicular_rectangles, c41_coaxial_disks};
+use radsense::radiosity::viewfactors::{self, Matrix};
+use radsense::radiosity::{self, Options, Outcome, Problem};
+use radsense::scene::{parse_scene, parse_sensors, Scene};
+use std::path::Path;
+
+fn scene_only(text: &str) -> Scene {
+    let sd = parse_scene(text, "test.json").expect("scene");
+    let ss = parse_sensors(r#"{"sensors": []}"#, "none", &sd).expect("sensors");
+    Scene::build(&sd, &ss).expect("build")
+}
+
+fn with_sensors(scene: &str, sensors: &str) -> Scene {
+    let sd = parse_scene(scene, "test.json").expect("scene");
+    let ss = parse_sensors(sensors, "sensors.json", &sd).expect("sensors");
+    Scene::build(&sd, &ss).expect("build")
+}
+
+fn entry(m: &Matrix, a: &str, b: &str) -> (f64, f64) {
+    let i = m.names.iter().position(|n| n == a).expect("row");
+    let j = m.names.iter().position(|n| n == b).expect("column");
+    (m.matrix[i][j], m.error[i][j])
+}
+
+const P: Problem = Problem {
+    scene_file: "scene",
+    sensors_file: "sensors",
+};
+
+fn rect(name: &str, c: [f64; 3], u: [f64; 3], v: [f64; 3], extra: &str) -> String {
+    format!(
+        r#"{{ "name": "{name}", "type": "rectangle", "center": {c:?}, "u": {u:?}, "v": {v:?}, "material": "m"{extra} }}"#
+    )
+}
+
+/// Howell C-11 and C-14 between shapes, C-41 between disks: closed forms
+/// coded independently (exact.rs's catalogue functions) against the
+/// general alternating sums the command uses, to 1e-6 relative; the
+/// sphere-to-disk case (a numerical integral: the sphere's normals vary)
+/// against the closed form of Howell's catalogue (sphere to a coaxial disk)
+/// F = ½(1 − 1/√(1 + (r/h)²)) within its own error
+/// estimate and 1e-6.
+#[test]
+fn exact_view_factors() {
+    let s = format!(
+        r#"{{ "materials": {{ "m": {{ "type": "diffuse", "reflectance": 0.5 }} }}, "shapes": [ {}, {}, {}, {},
+        {{ "name": "d1", "type": "disk", "center": [10, 0, 0], "normal": [0, 0, 1], "radius": 0.4 }},
+        {{ "name": "d2", "type": "disk", "center": [10, 0, 0.7], "normal": [0, 0, -1], "radius": 0.9 }},
+        {{ "name": "ball", "type": "sphere", "center": [-10, 0, 0], "radius": 0.3 }},
+        {{ "name": "target", "type": "disk", "center": [-10, 0, 1.2], "normal": [0, 0, -1], "radius": 0.8 }} ] }}"#,
+        rect("a", [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.5, 0.0], ""),
+        rect("b", [0.0, 0.0, 0.8], [1.0, 0.0, 0.0], [0.0, -1.5, 0.0], ""),
+        rect("c", [20.0, 1.5, 1.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], ""),
+        rect("a2", [20.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.5, 0.0], ""),
+    )
+    .replace("\"radius\": 0.4 }", "\"radius\": 0.4, \"material\": \"m\" }")
+    .replace("\"radius\": 0.9 }", "\"radius\": 0.9, \"material\": \"m\" }")
+    .replace("\"radius\": 0.3 }", "\"radius\": 0.3, \"material\": \"m\" }")
+    .replace("\"radius\": 0.8 }", "\"radius\": 0.8, \"material\": \"m\" }");
+    let scene = scene_only(&s);
+    let m = viewfactors::compute(&scene, false, "").expect("matrix");
+    let close = |got: f64, want: f64, what: &str| {
+        assert!((got - want).abs() <= 1e-6 * want, "{what}: {got} vs {want} (rel {:.1e})", (got - want).abs() / want);
+    };
+    // a, b: 2 × 3 rectangles 0.8 apart (C-11).
+    close(entry(&m, "a", "b").0, c11_parallel_rectangles(2.0, 3.0, 0.8), "C-11");
+    // a and c share the 2 m edge at y = 1.5; a is 3 wide, c is 2 high (C-14).
+    close(entry(&m, "a2", "c").0, c14_perpendicular_rectangles(2.0, 3.0, 2.0), "C-14");
+    close(entry(&m, "c", "a2").0, c14_perpendicular_rectangles(2.0, 2.0, 3.0), "C-14 back");
+    close(entry(&m, "d1", "d2").0, c41_coaxial_disks(0.4, 0.9, 0.7), "C-41");
+    let (f, err) = entry(&m, "ball", "target");
+    let want = 0.5 * (1.0 - 1.0 / (1.0 + (0.8f64 / 1.2).powi(2)).sqrt());
+    assert!((f - want).abs() <= 1e-6 * want, "sphere to disk {f} vs {want}");
+    assert!(err <= 1e-5 * want, "its error estimate {err}");
+    // The exact entries really are exact: reciprocity of the closed forms.
+    let (ab, ba) = (entry(&m, "a", "b").0, entry(&m, "b", "a").0);
+    assert!((ab - ba).abs() <= 1e-12 * ab, "{ab} {ba}");
+}
+
+/// Reciprocity and closure on closed rooms: the furnace cube (closed
+/// forms) to 1e-12, the default room with its sphere (numerical entries)
+/// within the stated target, and both between 8 × 8 patch grids of the
+/// Cornell room's walls.
+#[test]
+fn reciprocity_and_closure_on_a_closed_room() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let furnace = load_files(
+        &root.join("scenes/analytic/furnace_05.json"),
+        &root.join("sensors/analytic/furnace_05.json"),
+    )
+    .expect("furnace");
+    let m = viewfactors::compute(&furnace, false, "").expect("matrix");
+    for (k, c) in m.closure.iter().enumerate() {
+        assert!((c - 1.0).abs() < 1e-12, "{}: closure {c}", m.names[k]);
+    }
+    assert!(m.reciprocity_error < 1e-12, "{}", m.reciprocity_error);
+    // Opposite faces of a cube: C-11 with X = Y = 1.
+    let (f, _) = entry(&m, "floor", "ceiling");
+    assert!((f - c11_parallel_rectangles(2.0, 2.0, 2.0)).abs() < 1e-13);
+
+    let room = load_files(&root.join("scenes/default.json"), &root.join("sensors/default.json")).expect("room");
+    let m = viewfactors::compute(&room, false, "").expect("matrix");
+    for (k, c) in m.closure.iter().enumerate() {
+        let err: f64 = m.error[k].iter().sum();
+        assert!((c - 1.0).abs() <= 4.0 * err + 1e-6, "{}: closure {c} ± {err}", m.names[k]);
+    }
+    assert!(m.reciprocity_error < 1e-5, "default room: {}", m.reciprocity_error);
+
+    let cornell = load_files(&root.join("scenes/cornell_box.json"), &root.join("sensors/cornell_walls.json")).expect("cornell");
+    let m = viewfactors::compute(&cornell, true, "sensors/cornell_walls.json").expect("matrix");
+    assert_eq!(m.names.len(), 320);
+    assert_eq!(m.names[0], "floor[0]");
+    assert!(m.reciprocity_error < 1e-3, "cornell: {}", m.reciprocity_error);
+    // Patch rows do not close (the light and spheres are not patches);
+    // every row sum stays below 1.
+    let (lo, hi) = m.closure.iter().fold((1.0f64, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+    // The ceiling cells behind the lamp see only its back (closure 0); the
+    // spheres, the lamp and the open front take the rest.
+    assert!(lo >= 0.0 && hi < 1.0 + 1e-9, "closure of the patch rows in [{lo}, {hi}]");
+}
+
+fn value(o: &Outcome, sensor: &str, bin: u32) -> (f64, f64) {
+    let m = o
+        .measurements
+        .iter()
+        .find(|m| m.sensor == sensor && m.bin == bin)
+        .expect("measurement");
+    (m.value, m.discretization_error)
+}
+
+/// Every diffuse analytic case of scenes/analytic/exact.json: radiosity
+/// within 4 × its discretisation error (+ 1e-9 relative) and within the
+/// case's relative bound; the furnaces, where B is exact, to 1e-9.
+#[test]
+fn diffuse_analytic_cases() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases = radsense::validate::load_cases(root).expect("cases");
+    let mut ran = 0;
+    for case in &cases {
+        if !["parallel_squares", "disk_probe", "point_patch", "environment", "furnace_05", "furnace_095", "spot_patch", "directional"]
+            .contains(&case.name.as_str())
+        {
+            continue;
+        }
+        let scene = load_files(
+            &root.join("scenes/analytic").join(&case.scene),
+            &root.join("sensors/analytic").join(&case.sensors),
+        )
+        .expect("case");
+        let o = radiosity::run(&scene, &P, &Options::default()).expect("solve");
+        for e in &case.exact {
+            let (v, d) = value(&o, &e.sensor, e.bin);
+            let dev = (v - e.value).abs();
+            let furnace = case.name.starts_with("furnace");
+            let bound = if furnace { 1e-9 } else { case.rel_tol };
+            assert!(dev <= 4.0 * d + 1e-9 * e.value.abs(), "{} {}[{}]: {v} vs {} (discretisation error {d})", case.name, e.sensor, e.bin, e.value);
+            assert!(dev <= bound * e.value.abs(), "{} {}[{}]: {v} vs {} (rel {:.1e})", case.name, e.sensor, e.bin, e.value, dev / e.value);
+        }
+        ran += 1;
+    }
+    assert_eq!(ran, 8);
+}
+
+/// A furnace whose B is exact: every element of the ρ = 0.95 cube has
+/// B = π L_e/(1 − ρ), with both solvers, and the residual is tiny.
+#[test]
+fn furnace_radiosity_is_exact_with_both_solvers() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = load_files(
+        &root.join("scenes/analytic/furnace_095.json"),
+        &root.join("sensors/analytic/furnace_095.json"),
+    )
+    .expect("furnace");
+    for method in [radiosity::Method::Dense, radiosity::Method::Iterative] {
+        let o = radiosity::run(&scene, &P, &Options { method, max_element: Some(0.5), ..Options::default() }).expect("solve");
+        assert!(o.residual.0 < 1e-11, "{method:?}: residual {}", o.residual.0);
+        let (v, d) = value(&o, "floor", 3);
+        let exact = 20.0 * std::f64::consts::PI;
+        assert!((v - exact).abs() < 1e-9 * exact && d < 1e-8 * exact, "{method:?}: {v} ± {d}");
+        let (m, _) = value(&o, "meter", 0);
+        assert!((m - 20.0).abs() < 1e-9 * 20.0, "{method:?}: meter {m}");
+    }
+}
+
+/// BDPT against radiosity on the Cornell room (walls as 8 × 8 grids,
+/// probes, a fluence probe and a cone meter): every measurement within
+/// 4σ_BDPT + 2·discretisation error and 10 %; the discretisation error
+/// shrinks when the mesh is halved.
+#[test]
+fn bdpt_agrees_with_radiosity_on_the_cornell_room() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (sp, np) = (root.join("scenes/cornell_box.json"), root.join("sensors/cornell_walls.json"));
+    let coarse = radiosity::verify::against_bdpt("cornell", &sp, &np, 4096, 1, Some(0.25), 0.1).expect("coarse");
+    let fine = radiosity::verify::against_bdpt("cornell", &sp, &np, 4096, 1, Some(0.125), 0.1).expect("fine");
+    let failed: Vec<&radiosity::verify::Check> = fine.iter().filter(|c| !c.passes()).collect();
+    eprintln!("{}", radiosity::verify::markdown(&fine[..8]));
+    assert!(failed.is_empty(), "{} of {} fail:\n{}", failed.len(), fine.len(), radiosity::verify::markdown(&failed.into_iter().cloned().collect::<Vec<_>>()));
+    let mean = |c: &[radiosity::verify::Check]| c.iter().map(|c| c.discretization_error / c.value.abs()).sum::<f64>() / c.len() as f64;
+    let (dc, df) = (mean(&coarse), mean(&fine));
+    eprintln!("mean relative discretisation error: {dc:.2e} at 0.25 m, {df:.2e} at 0.125 m");
+    assert!(df < 0.75 * dc, "{df} vs {dc}");
+    // The agreement is not vacuous: the errors are small.
+    assert!(df < 0.05, "{df}");
+}
