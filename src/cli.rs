@@ -74,12 +74,23 @@ fn cmd_viewfactors(a: ViewfactorsArgs) -> Result<(), Failure> {
     let st = read(&a.scene)?;
     let sd = parse_scene(&st, &scene_name)?;
     let (ss, sensors_name) = match &a.sensors {
-        Some(p) => (parse_sensors(&read(p)?, &p.display().to_string(), &sd)?, p.display().to_string()),
-        None => (parse_sensors(r#"{"sensors": []}"#, "(none)", &sd)?, String::new()),
+        Some(p) => (
+            parse_sensors(&read(p)?, &p.display().to_string(), &sd)?,
+            p.display().to_string(),
+        ),
+        None => (
+            parse_sensors(r#"{"sensors": []}"#, "(none)", &sd)?,
+            String::new(),
+        ),
     };
     let scene = Scene::build(&sd, &ss)?;
-    let m = pool.install(|| crate::radiosity::viewfactors::compute(&scene, a.sensors.is_some(), &sensors_name))?;
-    let csv = a.output.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")));
+    let m = pool.install(|| {
+        crate::radiosity::viewfactors::compute(&scene, a.sensors.is_some(), &sensors_name)
+    })?;
+    let csv = a
+        .output
+        .as_ref()
+        .is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")));
     let render = |w: &mut dyn Write| -> std::io::Result<()> {
         if csv {
             crate::radiosity::viewfactors::write_csv(w, &m)
@@ -89,16 +100,20 @@ fn cmd_viewfactors(a: ViewfactorsArgs) -> Result<(), Failure> {
         }
     };
     match &a.output {
-        Some(path) => run::output::write_atomically_with(path, &mut |w| render(w)).map_err(|e| Failure {
-            code: 1,
-            message: format!("{}: cannot write output: {e}", path.display()),
-        }),
+        Some(path) => {
+            run::output::write_atomically_with(path, &mut |w| render(w)).map_err(|e| Failure {
+                code: 1,
+                message: format!("{}: cannot write output: {e}", path.display()),
+            })
+        }
         None => {
             let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-            render(&mut out).and_then(|()| out.flush()).map_err(|e| Failure {
-                code: 1,
-                message: format!("cannot write to standard output: {e}"),
-            })
+            render(&mut out)
+                .and_then(|()| out.flush())
+                .map_err(|e| Failure {
+                    code: 1,
+                    message: format!("cannot write to standard output: {e}"),
+                })
         }
     }
 }
@@ -143,9 +158,11 @@ fn cmd_run_radiosity(a: &RunArgs, scene: &Scene, names: &(String, String)) -> Re
     match &a.output {
         Some(path) => {
             let format = a.format.unwrap_or(FormatArg::Json);
-            run::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| Failure {
-                code: 1,
-                message: format!("{}: cannot write output: {e}", path.display()),
+            run::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
+                Failure {
+                    code: 1,
+                    message: format!("{}: cannot write output: {e}", path.display()),
+                }
             })?;
             if !a.quiet {
                 print(FormatArg::Table)?;
@@ -172,6 +189,11 @@ struct ValidateArgs {
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
+    // --- radiosity block (issue 13) ---
+    /// Print the radiosity rows instead: the diffuse analytic cases, and BDPT against radiosity on the Cornell and default rooms.
+    #[arg(long)]
+    radiosity: bool,
+    // --- end radiosity block ---
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -292,6 +314,11 @@ struct BenchArgs {
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
+    // --- radiosity block (issue 13) ---
+    /// Run the radiosity benchmark instead: form factors, memory and solves at 1k to 50k elements.
+    #[arg(long)]
+    radiosity: bool,
+    // --- end radiosity block ---
 }
 
 /// A failure with its exit code.
@@ -586,6 +613,13 @@ fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
         env!("CARGO_PKG_VERSION"),
         threads
     );
+    // --- radiosity block (issue 13) ---
+    if a.radiosity {
+        return pool
+            .install(|| crate::radiosity::bench::run(&mut |l| println!("{l}")))
+            .map_err(Failure::from);
+    }
+    // --- end radiosity block ---
     if a.camera {
         check_positive("--seconds", Some(a.seconds))?;
         if a.resolution == 0 || a.reference_spp == 0 {
@@ -643,6 +677,21 @@ fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
 fn cmd_validate(a: ValidateArgs) -> Result<(), Failure> {
     check_positive("--scale", Some(a.scale))?;
     let pool = pool(a.threads)?;
+    // --- radiosity block (issue 13) ---
+    if a.radiosity {
+        let spp = ((4096.0 * a.scale) as u64).max(2);
+        let checks = pool.install(|| crate::radiosity::verify::all(&a.root, a.seed, spp))?;
+        print!("{}", crate::radiosity::verify::markdown(&checks));
+        let failed = checks.iter().filter(|c| !c.passes()).count();
+        return match failed {
+            0 => Ok(()),
+            n => Err(Failure {
+                code: 1,
+                message: format!("{n} of {} radiosity checks failed", checks.len()),
+            }),
+        };
+    }
+    // --- end radiosity block ---
     let cases = crate::validate::load_cases(&a.root)?;
     let mut checks = Vec::new();
     for case in &cases {

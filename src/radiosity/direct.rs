@@ -60,7 +60,10 @@ pub fn delta_at(ctx: &Ctx, light: &Light, p: DVec3, n: DVec3, prim: Option<u32>)
         Light::Point(_) | Light::Spot(_) => {
             let (pos, intensity) = match light {
                 Light::Point(l) => (l.position, l.intensity),
-                Light::Spot(s) => (s.position, s.intensity_toward((p - s.position).normalize_or_zero())),
+                Light::Spot(s) => (
+                    s.position,
+                    s.intensity_toward((p - s.position).normalize_or_zero()),
+                ),
                 _ => return out,
             };
             let d = pos - p;

@@ -195,7 +195,9 @@ impl Geom {
     /// Axis-aligned bounds [m] (conservative for curved elements).
     pub fn bounds(&self) -> (DVec3, DVec3) {
         match *self {
-            Geom::Sector { center, normal, r, .. } => {
+            Geom::Sector {
+                center, normal, r, ..
+            } => {
                 let h = (DVec3::ONE - normal * normal).max(DVec3::ZERO).sqrt() * r[1];
                 (center - h, center + h)
             }
@@ -205,7 +207,9 @@ impl Geom {
             _ => {
                 let p = self.polygon().unwrap_or_default();
                 let lo = p.iter().fold(DVec3::splat(f64::INFINITY), |a, b| a.min(*b));
-                let hi = p.iter().fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
+                let hi = p
+                    .iter()
+                    .fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
                 (lo, hi)
             }
         }
@@ -234,10 +238,26 @@ impl Geom {
             Geom::Quad { corner, e1, e2 } => {
                 let (h1, h2) = (0.5 * e1, 0.5 * e2);
                 [
-                    Geom::Quad { corner, e1: h1, e2: h2 },
-                    Geom::Quad { corner: corner + h1, e1: h1, e2: h2 },
-                    Geom::Quad { corner: corner + h2, e1: h1, e2: h2 },
-                    Geom::Quad { corner: corner + h1 + h2, e1: h1, e2: h2 },
+                    Geom::Quad {
+                        corner,
+                        e1: h1,
+                        e2: h2,
+                    },
+                    Geom::Quad {
+                        corner: corner + h1,
+                        e1: h1,
+                        e2: h2,
+                    },
+                    Geom::Quad {
+                        corner: corner + h2,
+                        e1: h1,
+                        e2: h2,
+                    },
+                    Geom::Quad {
+                        corner: corner + h1 + h2,
+                        e1: h1,
+                        e2: h2,
+                    },
                 ]
             }
             Geom::Tri { p } => {
@@ -245,9 +265,15 @@ impl Geom {
                 let m12 = 0.5 * (p[1] + p[2]);
                 let m20 = 0.5 * (p[2] + p[0]);
                 [
-                    Geom::Tri { p: [p[0], m01, m20] },
-                    Geom::Tri { p: [m01, p[1], m12] },
-                    Geom::Tri { p: [m20, m12, p[2]] },
+                    Geom::Tri {
+                        p: [p[0], m01, m20],
+                    },
+                    Geom::Tri {
+                        p: [m01, p[1], m12],
+                    },
+                    Geom::Tri {
+                        p: [m20, m12, p[2]],
+                    },
                     Geom::Tri { p: [m01, m12, m20] },
                 ]
             }
@@ -366,8 +392,14 @@ mod tests {
     #[test]
     fn maps_cover_the_area_and_splits_keep_it() {
         let gs = [
-            Geom::Quad { corner: DVec3::ZERO, e1: DVec3::X, e2: DVec3::new(0.3, 2.0, 0.0) },
-            Geom::Tri { p: [DVec3::ZERO, DVec3::X, DVec3::new(0.2, 0.7, 0.1)] },
+            Geom::Quad {
+                corner: DVec3::ZERO,
+                e1: DVec3::X,
+                e2: DVec3::new(0.3, 2.0, 0.0),
+            },
+            Geom::Tri {
+                p: [DVec3::ZERO, DVec3::X, DVec3::new(0.2, 0.7, 0.1)],
+            },
             Geom::Sector {
                 center: DVec3::ZERO,
                 normal: DVec3::Z,
@@ -375,7 +407,12 @@ mod tests {
                 r: [0.0, 0.5],
                 phi: [0.0, 2.0 * PI],
             },
-            Geom::SphereCell { center: DVec3::ONE, radius: 0.3, z: [-1.0, 1.0], phi: [0.0, 2.0 * PI] },
+            Geom::SphereCell {
+                center: DVec3::ONE,
+                radius: 0.3,
+                z: [-1.0, 1.0],
+                phi: [0.0, 2.0 * PI],
+            },
         ];
         for g in gs {
             let a = g.area();

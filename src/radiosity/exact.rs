@@ -82,7 +82,11 @@ fn g_perpendicular(u: f64, y: f64, eta: f64) -> f64 {
     let s = s2.sqrt();
     let r2 = u * u + s2;
     let t = if s > 0.0 { u * s * (u / s).atan() } else { 0.0 };
-    let l = if r2 > 0.0 { (u * u - s2) * r2.ln() } else { 0.0 };
+    let l = if r2 > 0.0 {
+        (u * u - s2) * r2.ln()
+    } else {
+        0.0
+    };
     t + 0.25 * l
 }
 
@@ -211,10 +215,18 @@ mod tests {
     fn the_general_sums_reduce_to_the_catalogue() {
         let e = a1f12_parallel([0.0, 2.0], [0.0, 3.0], [0.0, 2.0], [0.0, 3.0], 1.5);
         let f = c11_parallel_rectangles(2.0, 3.0, 1.5);
-        assert!((e.a1f12 / 6.0 - f).abs() < 1e-13 * f, "{} {f}", e.a1f12 / 6.0);
+        assert!(
+            (e.a1f12 / 6.0 - f).abs() < 1e-13 * f,
+            "{} {f}",
+            e.a1f12 / 6.0
+        );
         let e = a1f12_perpendicular([0.0, 1.0], [0.0, 2.0], [0.0, 1.0], [0.0, 0.7]);
         let f = c14_perpendicular_rectangles(1.0, 2.0, 0.7);
-        assert!((e.a1f12 / 2.0 - f).abs() < 1e-13 * f, "{} {f}", e.a1f12 / 2.0);
+        assert!(
+            (e.a1f12 / 2.0 - f).abs() < 1e-13 * f,
+            "{} {f}",
+            e.a1f12 / 2.0
+        );
     }
 
     #[test]

@@ -27,6 +27,7 @@ struct Occ {
     lo: DVec3,
     hi: DVec3,
     plane: Option<(DVec3, DVec3)>,
+    sphere: Option<(DVec3, f64)>,
 }
 
 /// Above this many primitives every pair is treated as possibly occluded
@@ -67,11 +68,16 @@ impl<'a> Ctx<'a> {
                     .shape
                     .is_planar()
                     .then(|| (p.shape.sample_position([0.5, 0.5]), p.shape.normal_at(lo)));
+                let sphere = match p.shape {
+                    crate::geometry::Shape::Sphere { center, radius } => Some((center, radius)),
+                    _ => None,
+                };
                 Occ {
                     prim: k as u32,
                     lo,
                     hi,
                     plane,
+                    sphere,
                 }
             })
             .collect();
@@ -94,8 +100,12 @@ impl<'a> Ctx<'a> {
         if self.all_occluded {
             return true;
         }
-        let lo = pts.iter().fold(DVec3::splat(f64::INFINITY), |a, b| a.min(*b));
-        let hi = pts.iter().fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
+        let lo = pts
+            .iter()
+            .fold(DVec3::splat(f64::INFINITY), |a, b| a.min(*b));
+        let hi = pts
+            .iter()
+            .fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
         let t = self.tol;
         self.occ.iter().any(|o| {
             if ex.contains(&Some(o.prim)) {
@@ -114,7 +124,34 @@ impl<'a> Ctx<'a> {
                     }
                     above && below
                 }
-                None => true,
+                None => match o.sphere {
+                    // Separating axes: the hull's two end normals and the
+                    // line between its first and last points.
+                    Some((c, r)) => {
+                        let axes = [
+                            (pts[1] - pts[0]).cross(pts[2] - pts[0]),
+                            (pts[pts.len() - 1] - pts[0]),
+                            (pts[pts.len() - 2] - pts[pts.len() - 1])
+                                .cross(pts[pts.len() - 3] - pts[pts.len() - 1]),
+                        ];
+                        !axes.iter().any(|a| {
+                            let l = a.length();
+                            if !(l > 0.0) {
+                                return false;
+                            }
+                            let a = *a / l;
+                            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                            for p in pts {
+                                let d = a.dot(*p);
+                                lo = lo.min(d);
+                                hi = hi.max(d);
+                            }
+                            let d = a.dot(c);
+                            d - r > hi + t || d + r < lo - t
+                        })
+                    }
+                    None => true,
+                },
             }
         })
     }
@@ -148,12 +185,37 @@ fn point_gauss(
     occluded: bool,
     q: usize,
 ) -> Sides {
+    point_gauss_at(ctx, x, n, from, j, occluded, &nodes_of(&j.geom, q))
+}
+
+/// The Gauss points of order q of an element, with weight × Jacobian.
+fn nodes_of(g: &Geom, q: usize) -> Vec<(QPoint, f64)> {
     let (nodes, w) = rule(q);
-    let sphere = matches!(j.geom, Geom::SphereCell { .. });
-    let mut out = [0.0; 2];
+    let mut out = Vec::with_capacity(nodes.len() * nodes.len());
     for (s, ws) in nodes.iter().zip(w) {
         for (t, wt) in nodes.iter().zip(w) {
-            let QPoint { p, n: nj, jac } = j.geom.at(*s, *t);
+            let p = g.at(*s, *t);
+            out.push((p, ws * wt * p.jac));
+        }
+    }
+    out
+}
+
+/// [`point_gauss`] on precomputed points of `j`.
+fn point_gauss_at(
+    ctx: &Ctx,
+    x: DVec3,
+    n: Option<DVec3>,
+    from: Option<u32>,
+    j: &Element,
+    occluded: bool,
+    pts: &[(QPoint, f64)],
+) -> Sides {
+    let sphere = matches!(j.geom, Geom::SphereCell { .. });
+    let mut out = [0.0; 2];
+    {
+        for (QPoint { p, n: nj, .. }, wj) in pts {
+            let (p, nj) = (*p, *nj);
             let d = p - x;
             let r2 = d.length_squared();
             if r2 == 0.0 {
@@ -172,8 +234,12 @@ fn point_gauss(
             if occluded && !ctx.visible(x, from, p, j.prim) {
                 continue;
             }
-            let k = if n.is_some() { cx * cy.abs() / (PI * r2) } else { cy.abs() / r2 };
-            out[side] += ws * wt * jac * k;
+            let k = if n.is_some() {
+                cx * cy.abs() / (PI * r2)
+            } else {
+                cy.abs() / r2
+            };
+            out[side] += wj * k;
         }
     }
     out
@@ -311,7 +377,11 @@ pub fn point_to_element(
         let cur = point_gauss(ctx, x, n, from, j, occluded, q);
         let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
         let big = cur[0].abs().max(cur[1].abs());
-        let top = if occluded { ctx.max_order_occluded } else { ctx.max_order };
+        let top = if occluded {
+            ctx.max_order_occluded
+        } else {
+            ctx.max_order
+        };
         if err <= ctx.target_rel * big + ctx.target_abs || q >= top {
             return (cur, err);
         }
@@ -416,7 +486,10 @@ fn pair_exact(i: &Geom, j: &Geom, tol: f64) -> Option<((usize, usize), f64, f64)
     let (c2, n2, r2) = j.whole_disk()?;
     let d = c2 - c1;
     let h = n1.dot(d);
-    if n1.dot(n2).abs() > 1.0 - 1e-12 && (d - n1 * h).length() <= 1e-12 * d.length() && h.abs() > tol {
+    if n1.dot(n2).abs() > 1.0 - 1e-12
+        && (d - n1 * h).length() <= 1e-12 * d.length()
+        && h.abs() > tol
+    {
         let si = usize::from(h < 0.0);
         let sj = usize::from(n2.dot(-d) < 0.0);
         let f = exact::c41_coaxial_disks(r1, r2, h.abs());
@@ -429,25 +502,34 @@ fn pair_exact(i: &Geom, j: &Geom, tol: f64) -> Option<((usize, usize), f64, f64)
 /// A_i F_ij per (side of i, side of j) by an outer Gauss rule of order q
 /// over i, the inner integral by [`point_gauss`] of the same order or in
 /// closed form.
-fn pair_gauss(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2], occluded: bool, q: usize) -> [Sides; 2] {
-    let (nodes, w) = rule(q);
+fn pair_gauss(
+    ctx: &Ctx,
+    i: &Element,
+    j: &Element,
+    sides: [bool; 2],
+    occluded: bool,
+    q: usize,
+) -> [Sides; 2] {
+    let inner = nodes_of(&j.geom, q);
+    let polygon = j.geom.polygon().is_some() || j.geom.whole_disk().is_some();
     let mut out = [[0.0; 2]; 2];
-    for (s, ws) in nodes.iter().zip(w) {
-        for (t, wt) in nodes.iter().zip(w) {
-            let QPoint { p, n, jac } = i.geom.at(*s, *t);
+    for (QPoint { p, n, .. }, wi) in nodes_of(&i.geom, q) {
+        {
             for (side, on) in sides.iter().enumerate() {
                 if !on {
                     continue;
                 }
                 let ns = if side == 0 { n } else { -n };
-                let v = if occluded {
-                    point_gauss(ctx, p, Some(ns), i.prim, j, true, q)
+                let exact = if occluded || !polygon {
+                    None
                 } else {
                     point_exact(p, Some(ns), j)
-                        .unwrap_or_else(|| point_gauss(ctx, p, Some(ns), i.prim, j, false, q))
                 };
-                out[side][0] += ws * wt * jac * v[0];
-                out[side][1] += ws * wt * jac * v[1];
+                let v = exact.unwrap_or_else(|| {
+                    point_gauss_at(ctx, p, Some(ns), i.prim, j, occluded, &inner)
+                });
+                out[side][0] += wi * v[0];
+                out[side][1] += wi * v[1];
             }
         }
     }
@@ -492,7 +574,11 @@ pub fn element_pair(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2]) -> ([
                 big = big.max(cur[a][b].abs());
             }
         }
-        let top = if occluded { ctx.max_order_occluded } else { ctx.max_order };
+        let top = if occluded {
+            ctx.max_order_occluded
+        } else {
+            ctx.max_order
+        };
         if err <= ctx.target_rel * big + ctx.target_abs * i.area || q >= top {
             return (cur, err);
         }

@@ -73,9 +73,15 @@ impl Gather<'_> {
         match &g.kind {
             SensorKind::Patches(p) if p.on_shape.is_some() => self.patches_on(p),
             SensorKind::Patches(p) => self.patches_virtual(p),
-            SensorKind::Probe(p) => (0..p.bins()).into_par_iter().map(|k| self.probe(p, k)).collect(),
+            SensorKind::Probe(p) => (0..p.bins())
+                .into_par_iter()
+                .map(|k| self.probe(p, k))
+                .collect(),
             SensorKind::Meter(m) => vec![self.meter(m)],
-            SensorKind::Camera(_) => (0..g.bins()).into_par_iter().map(|k| self.pixel(g, k)).collect(),
+            SensorKind::Camera(_) => (0..g.bins())
+                .into_par_iter()
+                .map(|k| self.pixel(g, k))
+                .collect(),
         }
     }
 
@@ -100,6 +106,7 @@ impl Gather<'_> {
                 let c = el.coarse as usize;
                 out[bin as usize].quadrature += el.area * self.solved.direct_error[e as usize];
                 for &s in sides {
+                    out[bin as usize].quadrature += el.area * self.solved.h_error[e as usize][s];
                     out[bin as usize].fine += el.area * self.solved.fine.h[e as usize][s];
                     out[bin as usize].coarse += el.area * self.solved.coarse.h[c][s];
                 }
@@ -108,7 +115,7 @@ impl Gather<'_> {
         for (k, a) in out.iter_mut().enumerate() {
             a.fine *= p.weights[k];
             a.coarse *= p.weights[k];
-            a.quadrature = a.quadrature * p.weights[k] + self.solved.ff_error * a.fine.abs();
+            a.quadrature *= p.weights[k];
         }
         out
     }

@@ -63,7 +63,10 @@ fn base_grid(scene: &Scene, prim: u32) -> (u32, u32) {
     for s in &scene.sensors {
         if let SensorKind::Patches(p) = &s.kind {
             if let PatchLayout::Grid {
-                nu, nv, prim: Some(q), ..
+                nu,
+                nv,
+                prim: Some(q),
+                ..
             } = p.layout
             {
                 if q == prim {
@@ -131,8 +134,14 @@ pub fn cut(shape: &Shape, grid: (u32, u32), max_element: f64) -> Vec<Geom> {
                         center,
                         normal,
                         e,
-                        r: [radius * i as f64 / nr as f64, radius * (i + 1) as f64 / nr as f64],
-                        phi: [2.0 * PI * k as f64 / nf as f64, 2.0 * PI * (k + 1) as f64 / nf as f64],
+                        r: [
+                            radius * i as f64 / nr as f64,
+                            radius * (i + 1) as f64 / nr as f64,
+                        ],
+                        phi: [
+                            2.0 * PI * k as f64 / nf as f64,
+                            2.0 * PI * (k + 1) as f64 / nf as f64,
+                        ],
                     });
                 }
             }
@@ -140,15 +149,25 @@ pub fn cut(shape: &Shape, grid: (u32, u32), max_element: f64) -> Vec<Geom> {
         }
         Shape::Sphere { center, radius } => {
             let nz = steps(PI * radius);
-            let nf = if nz == 1 { 1 } else { steps(2.0 * PI * radius).max(4) };
+            let nf = if nz == 1 {
+                1
+            } else {
+                steps(2.0 * PI * radius).max(4)
+            };
             let mut out = Vec::new();
             for i in 0..nz {
                 for k in 0..nf {
                     out.push(Geom::SphereCell {
                         center,
                         radius,
-                        z: [-1.0 + 2.0 * i as f64 / nz as f64, -1.0 + 2.0 * (i + 1) as f64 / nz as f64],
-                        phi: [2.0 * PI * k as f64 / nf as f64, 2.0 * PI * (k + 1) as f64 / nf as f64],
+                        z: [
+                            -1.0 + 2.0 * i as f64 / nz as f64,
+                            -1.0 + 2.0 * (i + 1) as f64 / nz as f64,
+                        ],
+                        phi: [
+                            2.0 * PI * k as f64 / nf as f64,
+                            2.0 * PI * (k + 1) as f64 / nf as f64,
+                        ],
                     });
                 }
             }
@@ -166,7 +185,10 @@ pub fn count(scene: &Scene, max_element: f64) -> usize {
         n += match prim.shape {
             Shape::Rectangle { u, v, .. } => {
                 let g = base_grid(scene, k as u32);
-                g.0 as f64 * steps(2.0 * u.length() / g.0 as f64) * g.1 as f64 * steps(2.0 * v.length() / g.1 as f64)
+                g.0 as f64
+                    * steps(2.0 * u.length() / g.0 as f64)
+                    * g.1 as f64
+                    * steps(2.0 * v.length() / g.1 as f64)
             }
             Shape::Triangle { .. } => {
                 let mut m = 1.0;
@@ -185,7 +207,11 @@ pub fn count(scene: &Scene, max_element: f64) -> usize {
             Shape::Disk { .. } => 1.0,
             Shape::Sphere { radius, .. } => {
                 let nz = steps(PI * radius);
-                nz * if nz == 1.0 { 1.0 } else { steps(2.0 * PI * radius).max(4.0) }
+                nz * if nz == 1.0 {
+                    1.0
+                } else {
+                    steps(2.0 * PI * radius).max(4.0)
+                }
             }
         };
     }
@@ -276,8 +302,9 @@ pub fn build(scene: &Scene, p: &Problem, max_element: f64) -> Result<Mesh, Input
                 return Err(InputError {
                     file: p.scene_file.into(),
                     field: format!("shapes[\"{}\"]", info.name),
-                    message: "an element of zero area: the shape is degenerate at this --max-element"
-                        .into(),
+                    message:
+                        "an element of zero area: the shape is degenerate at this --max-element"
+                            .into(),
                 });
             }
             coarse.push(Element {
@@ -334,7 +361,10 @@ impl Mesh {
             return Some(r.start + 4 * (j * nu + i) + k);
         }
         for eps in [1e-9, 1e-6, 1e-3] {
-            if let Some(k) = r.clone().find(|&k| self.elems[k as usize].geom.contains(p, eps)) {
+            if let Some(k) = r
+                .clone()
+                .find(|&k| self.elems[k as usize].geom.contains(p, eps))
+            {
                 return Some(k);
             }
         }

@@ -14,6 +14,7 @@
 //! - `gather.rs`: the sensors' answers; `viewfactors.rs`: the
 //!   `viewfactors` command's matrix; `report.rs`: outputs.
 
+pub mod bench;
 pub mod direct;
 pub mod element;
 pub mod exact;
@@ -122,11 +123,7 @@ fn check_sensors(scene: &Scene, p: &Problem) -> Result<(), InputError> {
             SensorKind::Meter(m) => inside(m.position),
             SensorKind::Camera(c) => inside(c.position),
             SensorKind::Patches(pt) => {
-                pt.two_sided
-                    && pt
-                        .prims
-                        .iter()
-                        .any(|s| matches!(s, Shape::Sphere { .. }))
+                pt.two_sided && pt.prims.iter().any(|s| matches!(s, Shape::Sphere { .. }))
             }
         };
         if bad {
@@ -176,6 +173,7 @@ pub fn default_max_element(scene: &Scene) -> f64 {
 /// Solve the scene and answer every sensor.
 pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
     let t0 = std::time::Instant::now();
+    mesh::reflectances(scene, p)?;
     check_sensors(scene, p)?;
     let max_element = o.max_element.unwrap_or_else(|| default_max_element(scene));
     if !(max_element.is_finite() && max_element > 0.0) {
@@ -195,7 +193,9 @@ pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
         )));
     }
     let mesh = mesh::build(scene, p, max_element)?;
-    let ctx = formfactor::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
+    let mut ctx = formfactor::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
+    // Occluded pairs: at most orders 2 and 4 (272 shadow rays per pair).
+    ctx.max_order_occluded = 4;
     let solved = system::solve_mesh(&ctx, scene, &mesh, o.method, o.memory_limit)
         .map_err(|r| Error::Refused(r.0))?;
     let t2 = std::time::Instant::now();
@@ -225,7 +225,10 @@ pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
         elements: (mesh.elems.len(), mesh.coarse_count),
         unknowns: (solved.fine.unknowns, solved.coarse.unknowns),
         method: solved.fine.solution.method,
-        residual: (solved.fine.solution.residual, solved.coarse.solution.residual),
+        residual: (
+            solved.fine.solution.residual,
+            solved.coarse.solution.residual,
+        ),
         iterations: solved.fine.solution.iterations,
         form_factor_error: solved.ff_error,
         seconds: [

@@ -51,7 +51,10 @@ fn compute(n: usize) -> (Vec<f64>, Vec<f64>) {
 pub fn rule(n: usize) -> (&'static [f64], &'static [f64]) {
     static CACHE: OnceLock<Vec<(Vec<f64>, Vec<f64>)>> = OnceLock::new();
     let c = CACHE.get_or_init(|| ORDERS.iter().map(|&n| compute(n)).collect());
-    let k = ORDERS.iter().position(|&o| o >= n).unwrap_or(ORDERS.len() - 1);
+    let k = ORDERS
+        .iter()
+        .position(|&o| o >= n)
+        .unwrap_or(ORDERS.len() - 1);
     (&c[k].0, &c[k].1)
 }
 
@@ -66,7 +69,10 @@ mod tests {
             // Degree 2n − 1 is exact: ∫₀¹ t^k dt = 1/(k + 1).
             for k in 0..(2 * n) {
                 let q: f64 = x.iter().zip(w).map(|(x, w)| w * x.powi(k as i32)).sum();
-                assert!((q - 1.0 / (k as f64 + 1.0)).abs() < 1e-13, "n {n} k {k} {q}");
+                assert!(
+                    (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-13,
+                    "n {n} k {k} {q}"
+                );
             }
         }
     }

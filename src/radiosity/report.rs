@@ -93,8 +93,18 @@ pub fn write_table(w: &mut dyn Write, scene: &str, sensors: &str, o: &Outcome) -
         o.method,
         o.residual.0
     )?;
-    let wd = o.measurements.iter().map(|m| m.sensor.len()).max().unwrap_or(6).max(6);
-    writeln!(w, "{:<wd$} {:>5} {:>14} {:>12} {:>8}  {:<13}", "sensor", "bin", "value", "discr_error", "rel", "unit")?;
+    let wd = o
+        .measurements
+        .iter()
+        .map(|m| m.sensor.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    writeln!(
+        w,
+        "{:<wd$} {:>5} {:>14} {:>12} {:>8}  {:<13}",
+        "sensor", "bin", "value", "discr_error", "rel", "unit"
+    )?;
     for m in &o.measurements {
         let rel = if m.value != 0.0 {
             format!("{:.2e}", m.discretization_error / m.value.abs())

@@ -197,12 +197,24 @@ fn cg(g: &Packed, area: &[f64], rho: &[f64], e: &[f64]) -> Solution {
         .map(|k| if fixed[k] { 1.0 } else { area[k] / rho[k] })
         .collect();
     let rhs: Vec<f64> = (0..n)
-        .map(|k| if fixed[k] { 0.0 } else { area[k] * e[k] / rho[k] + gk[k] })
+        .map(|k| {
+            if fixed[k] {
+                0.0
+            } else {
+                area[k] * e[k] / rho[k] + gk[k]
+            }
+        })
         .collect();
     let op = |x: &[f64]| -> Vec<f64> {
         let gx = g.matvec(x);
         (0..n)
-            .map(|k| if fixed[k] { x[k] } else { diag[k] * x[k] - gx[k] })
+            .map(|k| {
+                if fixed[k] {
+                    x[k]
+                } else {
+                    diag[k] * x[k] - gx[k]
+                }
+            })
             .collect()
     };
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();

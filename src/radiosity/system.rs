@@ -41,6 +41,9 @@ pub struct Solved {
     /// Quadrature error estimate of each fine element's direct irradiance
     /// [W m⁻²].
     pub direct_error: Vec<f64>,
+    /// Quadrature error estimate of each fine element side's irradiance
+    /// from the view factors [W m⁻²].
+    pub h_error: Vec<[f64; 2]>,
 }
 
 /// Sides that can see other geometry: a point of some other primitive's
@@ -84,7 +87,9 @@ pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
 
 /// G, the unknown index of each element side, and the largest relative
 /// view-factor error.
-pub type FormFactors = (Packed, Vec<[Option<usize>; 2]>, f64);
+/// The last member is the error estimate of each entry of G, packed like
+/// G in f32 [m²].
+pub type FormFactors = (Packed, Vec<[Option<usize>; 2]>, f64, Vec<f32>);
 
 /// Build G = A F over the active sides of `elems`, each pair i < j once
 /// (both directions from reciprocity), see [`FormFactors`].
@@ -106,10 +111,10 @@ pub fn form_factors(
         }
         index.push(ix);
     }
-    let bytes = Packed::bytes(n);
+    let bytes = Packed::bytes(n) * 3 / 2;
     if bytes > memory_limit {
         return Err(Refused(format!(
-            "{n} element sides need {:.1} GB for the form-factor matrix G = AF (one triangle, f64), over the limit of {:.1} GB: use a larger --max-element (hierarchical radiosity, which would avoid the n² matrix, is not implemented)",
+            "{n} element sides need {:.1} GB for the form-factor matrix G = AF and its error estimates (one triangle, f64 and f32), over the limit of {:.1} GB: use a larger --max-element (hierarchical radiosity, which would avoid the n² matrix, is not implemented)",
             bytes as f64 / 1e9,
             memory_limit as f64 / 1e9
         )));
@@ -121,8 +126,10 @@ pub fn form_factors(
         .iter()
         .map(|ix| ix[0].or(ix[1]).map_or(usize::MAX, |a| g.row_start(a)))
         .collect();
-    let mut chunks: Vec<(usize, &mut [f64])> = Vec::with_capacity(elems.len());
+    let mut errors = vec![0.0f32; g.data.len()];
+    let mut chunks: Vec<(usize, &mut [f64], &mut [f32])> = Vec::with_capacity(elems.len());
     let mut rest: &mut [f64] = &mut g.data;
+    let mut rest_e: &mut [f32] = &mut errors;
     let mut offset = 0;
     for i in 0..elems.len() {
         if starts[i] == usize::MAX {
@@ -133,14 +140,16 @@ pub fn form_factors(
             .find(|&s| s != usize::MAX)
             .unwrap_or(offset + rest.len());
         let (head, tail) = std::mem::take(&mut rest).split_at_mut(next - offset);
-        chunks.push((i, head));
+        let (head_e, tail_e) = std::mem::take(&mut rest_e).split_at_mut(next - offset);
+        chunks.push((i, head, head_e));
         rest = tail;
+        rest_e = tail_e;
         offset = next;
     }
     let packed_n = n;
     let worst = chunks
         .into_par_iter()
-        .map(|(i, chunk)| {
+        .map(|(i, chunk, chunk_e)| {
             let base = starts[i];
             let row_start = |a: usize| a * (2 * packed_n - a + 1) / 2;
             let mut worst = 0.0f64;
@@ -154,6 +163,9 @@ pub fn form_factors(
                     for sj in 0..2 {
                         if let (Some(a), Some(b)) = (index[i][si], index[j][sj]) {
                             chunk[row_start(a) - base + b - a] += v[si][sj];
+                            if v[si][sj] != 0.0 {
+                                chunk_e[row_start(a) - base + b - a] += err as f32;
+                            }
                         }
                     }
                 }
@@ -161,7 +173,7 @@ pub fn form_factors(
             worst
         })
         .reduce(|| 0.0, f64::max);
-    Ok((g, index, worst))
+    Ok((g, index, worst, errors))
 }
 
 /// Solve one level: G over the level's sides, per-element direct
@@ -232,7 +244,7 @@ pub fn solve_mesh(
 ) -> Result<Solved, Refused> {
     let t0 = std::time::Instant::now();
     let active = active_sides(ctx, &mesh.elems);
-    let (g, index, ff_error) = form_factors(ctx, &mesh.elems, &active, memory_limit)?;
+    let (g, index, ff_error, errors) = form_factors(ctx, &mesh.elems, &active, memory_limit)?;
     let (direct, direct_error): (Vec<[f64; 2]>, Vec<f64>) = mesh
         .elems
         .par_iter()
@@ -244,6 +256,26 @@ pub fn solve_mesh(
     let props: Vec<(f64, f64, [f64; 2])> =
         mesh.elems.iter().map(|e| (e.area, e.rho, e.emit)).collect();
     let fine = level(&g, &index, &props, &direct, env, method, memory_limit)?;
+    // Quadrature error of each fine side's irradiance: (1/A) Σ_b ε_ab |B_b|.
+    let eg = Packed {
+        n: g.n,
+        data: errors.iter().map(|&e| f64::from(e)).collect(),
+    };
+    let eb = eg.matvec(&fine.solution.b.iter().map(|b| b.abs()).collect::<Vec<_>>());
+    drop(eg);
+    let h_error: Vec<[f64; 2]> = index
+        .iter()
+        .zip(&mesh.elems)
+        .map(|(ix, e)| {
+            let mut out = [0.0; 2];
+            for s in 0..2 {
+                if let Some(k) = ix[s] {
+                    out[s] = eb[k] / e.area;
+                }
+            }
+            out
+        })
+        .collect();
 
     // Coarse: a side is active if any quarter's is; G and direct light
     // aggregate exactly (area-weighted for the direct irradiance).
@@ -280,14 +312,18 @@ pub fn solve_mesh(
     for (i, ei) in mesh.elems.iter().enumerate() {
         for si in 0..2 {
             let Some(a) = index[i][si] else { continue };
-            let Some(ca) = cindex[ei.coarse as usize][si] else { continue };
+            let Some(ca) = cindex[ei.coarse as usize][si] else {
+                continue;
+            };
             for (j, ej) in mesh.elems.iter().enumerate().skip(i) {
                 for sj in 0..2 {
                     if j == i && sj < si {
                         continue;
                     }
                     let Some(b) = index[j][sj] else { continue };
-                    let Some(cb) = cindex[ej.coarse as usize][sj] else { continue };
+                    let Some(cb) = cindex[ej.coarse as usize][sj] else {
+                        continue;
+                    };
                     let v = g.get(a, b);
                     if v != 0.0 {
                         // An off-diagonal fine pair inside one coarse pair
@@ -309,5 +345,6 @@ pub fn solve_mesh(
         solve_seconds: t1.elapsed().as_secs_f64(),
         matrix_bytes: Packed::bytes(g.n),
         direct_error,
+        h_error,
     })
 }

@@ -83,7 +83,11 @@ fn element(geom: Geom, prim: Option<u32>) -> Element {
 }
 
 /// The surfaces: names and their elements.
-fn surfaces(scene: &Scene, use_sensors: bool, sensors_file: &str) -> Result<Vec<(String, Vec<Element>)>, InputError> {
+fn surfaces(
+    scene: &Scene,
+    use_sensors: bool,
+    sensors_file: &str,
+) -> Result<Vec<(String, Vec<Element>)>, InputError> {
     let prims = scene.geometry.prims();
     if !use_sensors {
         return Ok(scene
@@ -99,7 +103,9 @@ fn surfaces(scene: &Scene, use_sensors: bool, sensors_file: &str) -> Result<Vec<
     }
     let mut out = Vec::new();
     for g in &scene.sensors {
-        let SensorKind::Patches(p) = &g.kind else { continue };
+        let SensorKind::Patches(p) = &g.kind else {
+            continue;
+        };
         match &p.layout {
             PatchLayout::Grid {
                 rect: Shape::Rectangle { center, u, v },
@@ -151,7 +157,10 @@ fn surfaces(scene: &Scene, use_sensors: bool, sensors_file: &str) -> Result<Vec<
 pub fn compute(scene: &Scene, use_sensors: bool, sensors_file: &str) -> Result<Matrix, InputError> {
     let surf = surfaces(scene, use_sensors, sensors_file)?;
     let ctx = Ctx::new(&scene.geometry, TARGET_REL, TARGET_ABS, 64);
-    let areas: Vec<f64> = surf.iter().map(|(_, e)| e.iter().map(|x| x.area).sum()).collect();
+    let areas: Vec<f64> = surf
+        .iter()
+        .map(|(_, e)| e.iter().map(|x| x.area).sum())
+        .collect();
     let n = surf.len();
     // Per row: (F, error, front-to-front F).
     let rows: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..n)
@@ -230,10 +239,14 @@ pub fn read(text: &str, file: &str) -> Result<Matrix, InputError> {
         message,
     };
     if text.trim_start().starts_with('{') {
-        let m: Matrix = serde_json::from_str(text).map_err(|e| bad("", format!("not a view-factor matrix: {e}")))?;
+        let m: Matrix = serde_json::from_str(text)
+            .map_err(|e| bad("", format!("not a view-factor matrix: {e}")))?;
         let n = m.names.len();
         if m.matrix.len() != n || m.matrix.iter().any(|r| r.len() != n) || m.areas.len() != n {
-            return Err(bad("matrix", format!("expected {n} × {n} entries and {n} areas")));
+            return Err(bad(
+                "matrix",
+                format!("expected {n} × {n} entries and {n} areas"),
+            ));
         }
         return Ok(m);
     }
@@ -245,16 +258,29 @@ pub fn read(text: &str, file: &str) -> Result<Matrix, InputError> {
     for (k, line) in lines.enumerate() {
         let cells = split_csv(line);
         if cells.len() != n + 1 || cells[0] != names.get(k).cloned().unwrap_or_default() {
-            return Err(bad(&format!("row {}", k + 2), format!("expected {} followed by {n} numbers", names.get(k).map_or("no row", |s| s.as_str()))));
+            return Err(bad(
+                &format!("row {}", k + 2),
+                format!(
+                    "expected {} followed by {n} numbers",
+                    names.get(k).map_or("no row", |s| s.as_str())
+                ),
+            ));
         }
         let row = cells[1..]
             .iter()
-            .map(|c| c.trim().parse::<f64>().map_err(|_| bad(&format!("row {}", k + 2), format!("not a number: {c:?}"))))
+            .map(|c| {
+                c.trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(&format!("row {}", k + 2), format!("not a number: {c:?}")))
+            })
             .collect::<Result<Vec<f64>, _>>()?;
         matrix.push(row);
     }
     if matrix.len() != n {
-        return Err(bad("", format!("expected {n} rows, found {}", matrix.len())));
+        return Err(bad(
+            "",
+            format!("expected {n} rows, found {}", matrix.len()),
+        ));
     }
     Ok(Matrix {
         areas: vec![0.0; n],
@@ -294,7 +320,9 @@ pub fn solve_matrix(m: &Matrix, rho: &[f64], e: &[f64]) -> Option<Vec<f64>> {
     if rho.len() != n || e.len() != n {
         return None;
     }
-    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| f64::from(u8::from(i == j)) - rho[i] * m.matrix[i][j]);
+    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+        f64::from(u8::from(i == j)) - rho[i] * m.matrix[i][j]
+    });
     let b = a.lu().solve(&nalgebra::DVector::from_column_slice(e))?;
     Some(b.iter().copied().collect())
 }
