@@ -286,7 +286,7 @@ struct RunArgs {
     /// Radiosity: largest coarse element [m] (default: 1/8 of the scene's diagonal); the reported mesh halves it.
     #[arg(long)]
     max_element: Option<f64>,
-    /// Radiosity: dense LU up to 3000 unknowns and CG beyond (auto), or either.
+    /// Radiosity: dense LU up to 1000 unknowns and CG beyond (auto), or either.
     #[arg(long, value_enum, default_value = "auto")]
     solver: SolverArg,
     // --- end radiosity block ---

@@ -2,7 +2,8 @@
 //! [`run`] from the library): form-factor time and memory, and the dense
 //! and iterative solve times, at about 1 000, 3 000, 10 000 and 50 000
 //! elements of the closed cube of scenes/analytic/furnace_05.json (every
-//! pair in closed form, so the figures measure the solver's own costs),
+//! pair in closed form, so the figures measure the solver's own costs;
+//! solved with ρ = 0.8 and only the ceiling emitting),
 //! and the form-factor time of the Cornell room (spheres: shadow rays) at
 //! about 1 000 elements. Figures: docs/performance.md, "Radiosity".
 
@@ -89,10 +90,16 @@ pub fn run(out: &mut dyn FnMut(&str)) -> Result<(), InputError> {
         let mut rho = vec![0.0; g.n];
         let mut e = vec![0.0; g.n];
         for (i, ix) in index.iter().enumerate() {
+            // ρ = 0.8 everywhere and only the ceiling (shape 1) emitting:
+            // a non-uniform B, so that CG has work to do.
             if let Some(k) = ix[0] {
                 area[k] = mesh.elems[i].area;
-                rho[k] = mesh.elems[i].rho;
-                e[k] = mesh.elems[i].emit[0];
+                rho[k] = 0.8;
+                e[k] = if mesh.elems[i].shape == Some(1) {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                };
             }
         }
         let mut line = format!(

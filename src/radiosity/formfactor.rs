@@ -136,7 +136,7 @@ impl<'a> Ctx<'a> {
                         ];
                         !axes.iter().any(|a| {
                             let l = a.length();
-                            if !(l > 0.0) {
+                            if l.is_nan() || l <= 0.0 {
                                 return false;
                             }
                             let a = *a / l;

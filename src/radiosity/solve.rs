@@ -7,11 +7,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// Largest system solved by dense LU: n³/3 flops (9·10⁹ at 3000, about
-/// 10 s on the project's machine) and 8n² bytes (72 MB). Beyond, CG:
-/// O(n²) per iteration, about 30 iterations (docs/radiosity.md, "Dense or
-/// iterative").
-pub const DENSE_MAX: usize = 3000;
+/// Largest system solved by dense LU by default: n³/3 flops and 8n² bytes
+/// (0.45 s and 8 MB at 1000 unknowns on the project's machine, 33 s at
+/// 2900, where CG takes 0.5 s). Beyond, CG: O(n²) per iteration and about
+/// 17 iterations (docs/radiosity.md, "Dense or iterative";
+/// docs/performance.md, "Radiosity").
+pub const DENSE_MAX: usize = 1000;
 
 /// Default memory budget for the stored form factors [bytes].
 pub const DEFAULT_MEMORY_LIMIT: u64 = 4 << 30;
