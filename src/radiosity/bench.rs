@@ -54,7 +54,7 @@ pub fn run(out: &mut dyn FnMut(&str)) -> Result<(), InputError> {
         scene_file: "furnace_05 (embedded)",
         sensors_file: "bench",
     };
-    let cube = crate::cli::load_texts(CUBE, p.scene_file, CUBE_SENSORS, p.sensors_file)?;
+    let cube = crate::scene::load_texts(CUBE, p.scene_file, CUBE_SENSORS, p.sensors_file)?;
     out(&format!(
         "radiosity bench: {} threads; peak memory at start {:.0} MB",
         rayon::current_num_threads(),
@@ -134,8 +134,8 @@ pub fn run(out: &mut dyn FnMut(&str)) -> Result<(), InputError> {
         line += &format!(", peak memory {:.0} MB", peak_rss() as f64 / 1e6);
         out(&line);
     }
-    let cornell = crate::cli::load_texts(
-        crate::bench::CORNELL_SCENE,
+    let cornell = crate::scene::load_texts(
+        crate::scene::load::CORNELL_SCENE,
         "cornell_box",
         CORNELL_SENSORS,
         "bench",

@@ -167,7 +167,7 @@ impl From<InputError> for Error {
 
 /// The default coarse element size: 1/8 of the scene's diagonal [m].
 pub fn default_max_element(scene: &Scene) -> f64 {
-    2.0 * scene.radius / 1.001 / 8.0
+    2.0 * scene.lights.radius / 1.001 / 8.0
 }
 
 /// Solve the scene and answer every sensor.

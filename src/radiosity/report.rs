@@ -1,12 +1,11 @@
 //! The radiosity measurement vector: the same rows as the Monte Carlo
-//! estimators (run/output.rs), with `std_error: null` and a
+//! estimators (src/output/), with `std_error: null` and a
 //! `discretization_error`, and settings that say how the system was
 //! solved.
 
 use super::{Options, Outcome};
-use crate::run::output::{Measurements, Row};
+use crate::output::{Measurements, Row};
 use serde::Serialize;
-use serde_json::{json, Value};
 use std::io::{self, Write};
 
 /// What `notes` says about the error column.
@@ -30,33 +29,51 @@ pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
         .collect()
 }
 
-/// Settings as written to outputs.
-pub fn settings_json(opts: &Options, o: &Outcome) -> Value {
-    json!({
-        "estimator": "radiosity",
-        "max_element": o.max_element,
-        "elements": o.elements.0,
-        "coarse_elements": o.elements.1,
-        "unknowns": o.unknowns.0,
-        "solver": o.method,
-        "residual": o.residual.0,
-        "coarse_residual": o.residual.1,
-        "cg_iterations": o.iterations,
-        "form_factor_error": o.form_factor_error,
-        "form_factor_target": opts.target_rel,
-        "matrix_bytes": o.matrix_bytes,
-    })
+/// Settings as written to outputs, in reading order.
+#[derive(Serialize)]
+pub struct Settings {
+    estimator: &'static str,
+    max_element: f64,
+    elements: usize,
+    coarse_elements: usize,
+    unknowns: usize,
+    solver: &'static str,
+    residual: f64,
+    coarse_residual: f64,
+    cg_iterations: usize,
+    form_factor_error: f64,
+    form_factor_target: f64,
+    matrix_bytes: u64,
 }
 
+/// Settings as written to outputs.
+pub fn settings_json(opts: &Options, o: &Outcome) -> Settings {
+    Settings {
+        estimator: "radiosity",
+        max_element: o.max_element,
+        elements: o.elements.0,
+        coarse_elements: o.elements.1,
+        unknowns: o.unknowns.0,
+        solver: o.method,
+        residual: o.residual.0,
+        coarse_residual: o.residual.1,
+        cg_iterations: o.iterations,
+        form_factor_error: o.form_factor_error,
+        form_factor_target: opts.target_rel,
+        matrix_bytes: o.matrix_bytes,
+    }
+}
+
+/// The report, keys in reading order (as the Monte Carlo one's).
 #[derive(Serialize)]
 struct Report<'a> {
-    measurements: Measurements<'a>,
-    notes: Vec<String>,
     radsense: &'static str,
     scene: &'a str,
     sensors: &'a str,
-    settings: Value,
+    settings: Settings,
     time_s: f64,
+    notes: Vec<String>,
+    measurements: Measurements<'a>,
 }
 
 /// Write the JSON measurement vector.
@@ -69,13 +86,13 @@ pub fn write_json(
     rows: &[Row],
 ) -> io::Result<()> {
     let r = Report {
-        measurements: Measurements(rows),
-        notes: vec![ERROR_NOTE.to_string()],
         radsense: env!("CARGO_PKG_VERSION"),
         scene,
         sensors,
         settings: settings_json(opts, o),
         time_s: o.seconds[3],
+        notes: vec![ERROR_NOTE.to_string()],
+        measurements: Measurements(rows),
     };
     serde_json::to_writer_pretty(&mut *w, &r)?;
     w.write_all(b"\n")

@@ -6,7 +6,8 @@
 
 use super::{Options, Problem};
 use crate::estimator::Strategies;
-use crate::run::{self, output, Settings};
+use crate::output;
+use crate::run::{self, Settings};
 use crate::scene::InputError;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -22,6 +23,11 @@ pub const DIFFUSE_CASES: [&str; 8] = [
     "spot_patch",
     "directional",
 ];
+
+/// The relative bound of the analytic rows: the Monte Carlo checks bound
+/// by their estimators' σ (exact.json), radiosity has none, and 1 % is what
+/// its discretisation must reach on these diffuse cases.
+pub const ANALYTIC_REL_TOL: f64 = 0.01;
 
 /// One comparison.
 #[derive(Clone, Debug)]
@@ -76,7 +82,7 @@ pub fn analytic(root: &Path) -> Result<Vec<Check>, InputError> {
         }
         let sp = root.join("scenes/analytic").join(&case.scene);
         let np = root.join("sensors/analytic").join(&case.sensors);
-        let scene = crate::cli::load_files(&sp, &np)?;
+        let scene = crate::scene::load_files(&sp, &np)?;
         let (s, n) = (sp.display().to_string(), np.display().to_string());
         let p = Problem {
             scene_file: &s,
@@ -100,7 +106,7 @@ pub fn analytic(root: &Path) -> Result<Vec<Check>, InputError> {
                     reference_sigma: 0.0,
                     value: m.value,
                     discretization_error: m.discretization_error,
-                    rel_tol: case.rel_tol,
+                    rel_tol: ANALYTIC_REL_TOL,
                     floor: 0.0,
                 });
             }
@@ -120,7 +126,7 @@ pub fn against_bdpt(
     max_element: Option<f64>,
     rel_tol: f64,
 ) -> Result<Vec<Check>, InputError> {
-    let scene = crate::cli::load_files(scene_path, sensors_path)?;
+    let scene = crate::scene::load_files(scene_path, sensors_path)?;
     let (s, n) = (
         scene_path.display().to_string(),
         sensors_path.display().to_string(),

@@ -20,7 +20,7 @@ pub const TARGET_REL: f64 = 1e-6;
 /// Absolute floor of the target.
 pub const TARGET_ABS: f64 = 1e-12;
 
-/// A view-factor matrix (DESIGN.md, "Radiosity and view factors").
+/// A view-factor matrix (docs/formats.md, "View factors").
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Matrix {
     /// Surface names: `sensor[bin]` or shape names.

@@ -1,0 +1,594 @@
+//! A small path-tracking reader over [`serde_json::Value`].
+//!
+//! Every [`Node`] knows its JSON path (`shapes[2].radius`) without building
+//! a string until an error needs it, so every message can name its field.
+
+use std::collections::HashSet;
+use std::fmt;
+
+use glam::DVec3;
+use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde_json::{Map, Value};
+
+use super::error::InputError;
+
+/// Result of reading input.
+pub(crate) type Result<T> = std::result::Result<T, InputError>;
+
+/// How many names a "known names" list shows before it is cut short.
+const MAX_LISTED: usize = 20;
+
+/// One step of a JSON path.
+#[derive(Clone, Copy, Debug)]
+enum Seg<'v> {
+    Key(&'v str),
+    Index(usize),
+}
+
+/// A JSON value together with its path from the document root.
+#[derive(Clone, Copy)]
+pub(crate) struct Node<'v, 'p> {
+    value: &'v Value,
+    file: &'p str,
+    parent: Option<&'p Node<'v, 'p>>,
+    seg: Option<Seg<'v>>,
+}
+
+/// A JSON object being read; see [`Node::obj`].
+#[derive(Clone, Copy)]
+pub(crate) struct Obj<'v, 'p> {
+    node: Node<'v, 'p>,
+    map: &'v Map<String, Value>,
+}
+
+/// Parses `text` as JSON; malformed JSON and duplicate keys are errors.
+pub(crate) fn parse_document(text: &str, file: &str) -> Result<Value> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let value: Value = serde_json::from_str(text).map_err(|e| malformed(file, &e))?;
+    check_duplicate_keys(text, file)?;
+    Ok(value)
+}
+
+/// The error for JSON that serde_json could not parse.
+fn malformed(file: &str, e: &serde_json::Error) -> InputError {
+    let full = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    let what = full.strip_suffix(&suffix).unwrap_or(&full);
+    let mut message = format!(
+        "line {}, column {}: malformed JSON: {what}",
+        e.line(),
+        e.column()
+    );
+    if what.starts_with("number out of range") {
+        message.push_str(" (numbers must be finite, at most about 1.8e308 in magnitude)");
+    }
+    InputError::new(file, "", message)
+}
+
+/// Writes a path in the `shapes[2].radius` / `materials["my mat"]` form.
+fn render_path(segs: &[Seg<'_>]) -> String {
+    let mut out = String::new();
+    for seg in segs {
+        match seg {
+            Seg::Index(i) => out.push_str(&format!("[{i}]")),
+            Seg::Key(k) if is_identifier(k) => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(k);
+            }
+            Seg::Key(k) => out.push_str(&format!("[{}]", quote(k))),
+        }
+    }
+    out
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// `s` as a JSON string literal, e.g. `"flor"`.
+pub(crate) fn quote(s: &str) -> String {
+    serde_json::to_string(s).unwrap_or_else(|_| format!("\"{s}\""))
+}
+
+/// A short description of a value for "expected X, got Y" messages.
+pub(crate) fn describe(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => b.to_string(),
+        Value::Number(n) => n.to_string(),
+        Value::String(s) if s.chars().count() > 40 => {
+            let head: String = s.chars().take(40).collect();
+            format!("string {}...", quote(&head))
+        }
+        Value::String(s) => format!("string {}", quote(s)),
+        Value::Array(a) if a.is_empty() => "an empty array".into(),
+        Value::Array(a) if a.len() == 1 => "an array of 1 element".into(),
+        Value::Array(a) => format!("an array of {} elements", a.len()),
+        Value::Object(_) => "an object".into(),
+    }
+}
+
+/// Names sorted and joined with ", ", cut short after [`MAX_LISTED`].
+pub(crate) fn list_names<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    let mut names: Vec<&str> = names.into_iter().collect();
+    names.sort_unstable();
+    names.dedup();
+    let mut out = names
+        .iter()
+        .take(MAX_LISTED)
+        .copied()
+        .collect::<Vec<_>>()
+        .join(", ");
+    if names.len() > MAX_LISTED {
+        out.push_str(&format!(", ... ({} more)", names.len() - MAX_LISTED));
+    }
+    out
+}
+
+/// The message for a name that names nothing: `no <what> named "x"<where>
+/// (<plural>: a, b); did you mean "a"?`, or `no <what> named "x"<where>
+/// (<none>)` when there is nothing to name. `place` is e.g. " in x.json".
+pub(crate) fn no_such_name<'a, I>(
+    what: &str,
+    wanted: &str,
+    place: &str,
+    plural: &str,
+    none: &str,
+    known: I,
+) -> String
+where
+    I: IntoIterator<Item = &'a str> + Clone,
+{
+    if known.clone().into_iter().next().is_none() {
+        return format!("no {what} named {}{place} ({none})", quote(wanted));
+    }
+    format!(
+        "no {what} named {}{place} ({plural}: {}){}",
+        quote(wanted),
+        list_names(known.clone()),
+        suggestion(wanted, known)
+    )
+}
+
+/// `; did you mean "x"?` when one of `known` is close to `given`, else "".
+pub(crate) fn suggestion<'a>(given: &str, known: impl IntoIterator<Item = &'a str>) -> String {
+    let limit = (given.chars().count() / 3).clamp(1, 3);
+    known
+        .into_iter()
+        .filter(|k| k.chars().count().abs_diff(given.chars().count()) <= limit)
+        .map(|k| (edit_distance(given, k), k))
+        .filter(|&(d, _)| d <= limit)
+        .min()
+        .map(|(_, k)| format!("; did you mean {}?", quote(k)))
+        .unwrap_or_default()
+}
+
+/// Edit distance counting an adjacent transposition as one edit (optimal
+/// string alignment), ASCII-case-insensitive.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().map(|c| c.to_ascii_lowercase()).collect();
+    let b: Vec<char> = b.chars().map(|c| c.to_ascii_lowercase()).collect();
+    // Rows i - 2, i - 1 and i of the table d[i][j] = distance(a[..i], b[..j]).
+    let (mut older, mut prev): (Vec<usize>, Vec<usize>) = (Vec::new(), (0..=b.len()).collect());
+    for i in 1..=a.len() {
+        let mut cur = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                cur[j] = cur[j].min(older[j - 2] + 1);
+            }
+        }
+        older = std::mem::replace(&mut prev, cur);
+    }
+    prev[b.len()]
+}
+
+impl<'v, 'p> Node<'v, 'p> {
+    /// The document root of `file`.
+    pub(crate) fn root(value: &'v Value, file: &'p str) -> Self {
+        Node {
+            value,
+            file,
+            parent: None,
+            seg: None,
+        }
+    }
+
+    fn child<'c>(&'c self, value: &'v Value, seg: Seg<'v>) -> Node<'v, 'c> {
+        Node {
+            value,
+            file: self.file,
+            parent: Some(self),
+            seg: Some(seg),
+        }
+    }
+
+    /// This node's path, with `extra` appended.
+    fn path_with(&self, extra: Option<Seg<'_>>) -> String {
+        let mut segs: Vec<Seg<'_>> = extra.into_iter().collect();
+        let mut node = Some(self);
+        while let Some(n) = node {
+            segs.extend(n.seg);
+            node = n.parent;
+        }
+        segs.reverse();
+        render_path(&segs)
+    }
+
+    /// This node's JSON path, e.g. `shapes[2].radius`.
+    pub(crate) fn path(&self) -> String {
+        self.path_with(None)
+    }
+
+    /// An error at this node.
+    pub(crate) fn err(&self, message: impl Into<String>) -> InputError {
+        InputError::new(self.file, self.path(), message)
+    }
+
+    fn expected(&self, what: &str) -> InputError {
+        self.err(format!("expected {what}, got {}", describe(self.value)))
+    }
+
+    /// Reads an object.
+    pub(crate) fn obj(&self) -> Result<Obj<'v, 'p>> {
+        match self.value {
+            Value::Object(map) => Ok(Obj { node: *self, map }),
+            _ => Err(self.expected("an object")),
+        }
+    }
+
+    /// Reads an array; its elements are nodes with index paths.
+    pub(crate) fn elems<'c>(&'c self) -> Result<impl Iterator<Item = Node<'v, 'c>> + 'c> {
+        match self.value {
+            Value::Array(items) => Ok(items
+                .iter()
+                .enumerate()
+                .map(move |(i, v)| self.child(v, Seg::Index(i)))),
+            _ => Err(self.expected("an array")),
+        }
+    }
+
+    /// Reads an array, which must not be empty; `what` names its elements.
+    pub(crate) fn nonempty_elems<'c>(
+        &'c self,
+        what: &str,
+    ) -> Result<impl Iterator<Item = Node<'v, 'c>> + 'c> {
+        match self.value {
+            Value::Array(items) if !items.is_empty() => self.elems(),
+            _ => Err(self.expected(&format!("a non-empty array of {what}"))),
+        }
+    }
+
+    /// Reads an array of exactly `n` elements; `what` describes it.
+    fn fixed_elems<'c>(
+        &'c self,
+        n: usize,
+        what: &str,
+    ) -> Result<impl Iterator<Item = Node<'v, 'c>> + 'c> {
+        match self.value {
+            Value::Array(items) if items.len() == n => self.elems(),
+            _ => Err(self.expected(what)),
+        }
+    }
+
+    /// Reads a string.
+    pub(crate) fn str(&self) -> Result<&'v str> {
+        self.value.as_str().ok_or_else(|| self.expected("a string"))
+    }
+
+    /// Reads a non-empty string.
+    pub(crate) fn name(&self) -> Result<&'v str> {
+        match self.value {
+            Value::String(s) if s.trim().is_empty() => {
+                Err(self.err("a name must not be empty or blank"))
+            }
+            _ => self.str(),
+        }
+    }
+
+    /// Reads `true` or `false`.
+    pub(crate) fn bool(&self) -> Result<bool> {
+        self.value
+            .as_bool()
+            .ok_or_else(|| self.expected("true or false"))
+    }
+
+    /// Reads a finite number.
+    pub(crate) fn num(&self) -> Result<f64> {
+        match self.value.as_f64() {
+            Some(x) if x.is_finite() => Ok(x),
+            _ => Err(self.expected("a finite number")),
+        }
+    }
+
+    /// Reads a finite number > 0.
+    pub(crate) fn positive(&self) -> Result<f64> {
+        match self.value.as_f64() {
+            Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+            _ => Err(self.expected("a positive finite number")),
+        }
+    }
+
+    /// Reads a finite number >= 0; a negative one is a "negative `what`".
+    pub(crate) fn non_negative(&self, what: &str) -> Result<f64> {
+        let x = self.num()?;
+        if x < 0.0 {
+            return Err(self.err(format!(
+                "negative {what}: expected a finite number >= 0, got {}",
+                describe(self.value)
+            )));
+        }
+        Ok(x + 0.0) // -0 becomes +0
+    }
+
+    /// Reads a finite number in `[lo, hi]`.
+    pub(crate) fn in_range(&self, lo: f64, hi: f64) -> Result<f64> {
+        match self.value.as_f64() {
+            Some(x) if x.is_finite() && (lo..=hi).contains(&x) => Ok(x + 0.0),
+            _ => Err(self.expected(&format!("a number in [{lo}, {hi}]"))),
+        }
+    }
+
+    /// Reads an integer in `[min, u32::MAX]` (`2.0` counts as an integer).
+    pub(crate) fn uint(&self, min: u32) -> Result<u32> {
+        let value = match self.value {
+            Value::Number(n) => n.as_u64().or_else(|| {
+                n.as_f64()
+                    .filter(|x| x.fract() == 0.0 && *x >= 0.0 && *x <= u32::MAX as f64)
+                    .map(|x| x as u64)
+            }),
+            _ => None,
+        };
+        match value.and_then(|v| u32::try_from(v).ok()) {
+            Some(v) if v >= min => Ok(v),
+            _ if min == 0 => Err(self.expected("a non-negative integer")),
+            _ => Err(self.expected(&format!("an integer >= {min}"))),
+        }
+    }
+
+    /// Reads a vector `[x, y, z]` of three finite numbers.
+    pub(crate) fn vec3(&self) -> Result<DVec3> {
+        let mut xyz = [0.0; 3];
+        for (slot, item) in xyz
+            .iter_mut()
+            .zip(self.fixed_elems(3, "a vector [x, y, z] of 3 numbers")?)
+        {
+            *slot = item.num()?;
+        }
+        Ok(DVec3::from_array(xyz))
+    }
+
+    /// Reads a non-zero vector and returns it normalised.
+    pub(crate) fn direction(&self) -> Result<DVec3> {
+        let v = self.vec3()?;
+        normalize(v).ok_or_else(|| self.err("expected a non-zero direction vector, got [0, 0, 0]"))
+    }
+
+    /// Reads an array of exactly `N` integers, each >= `min`.
+    pub(crate) fn uints<const N: usize>(&self, min: u32, what: &str) -> Result<[u32; N]> {
+        let mut out = [0; N];
+        for (slot, item) in out.iter_mut().zip(self.fixed_elems(N, what)?) {
+            *slot = item.uint(min)?;
+        }
+        Ok(out)
+    }
+
+    /// Reads a string that must be one of `known`; one of `unsupported` is
+    /// `<kind> type "x" is not supported yet`. `kind` is e.g. "shape".
+    pub(crate) fn type_name(
+        &self,
+        kind: &str,
+        known: &[&str],
+        unsupported: &[&str],
+    ) -> Result<&'v str> {
+        let t = self.str()?;
+        if known.contains(&t) {
+            Ok(t)
+        } else if unsupported.contains(&t) {
+            Err(self.err(format!(
+                "{kind} type {} is not supported yet (supported: {})",
+                quote(t),
+                known.join(", ")
+            )))
+        } else {
+            Err(self.err(format!(
+                "unknown {kind} type {}; expected one of {}{}",
+                quote(t),
+                known.join(", "),
+                suggestion(t, known.iter().chain(unsupported).copied())
+            )))
+        }
+    }
+}
+
+/// `v` normalised, or `None` if it is zero (robust to huge components).
+pub(crate) fn normalize(v: DVec3) -> Option<DVec3> {
+    let m = v.abs().max_element();
+    if !(m.is_finite() && m > 0.0) {
+        return None;
+    }
+    (v / m).try_normalize()
+}
+
+impl<'v, 'p> Obj<'v, 'p> {
+    /// An error at the object itself.
+    pub(crate) fn err(&self, message: impl Into<String>) -> InputError {
+        self.node.err(message)
+    }
+
+    /// An error at field `key` of this object (which need not exist).
+    pub(crate) fn err_at(&self, key: &str, message: impl Into<String>) -> InputError {
+        InputError::new(
+            self.node.file,
+            self.node.path_with(Some(Seg::Key(key))),
+            message,
+        )
+    }
+
+    /// Rejects fields not in `allowed`.
+    pub(crate) fn allow(&self, allowed: &[&str]) -> Result<()> {
+        match self.map.keys().find(|k| !allowed.contains(&k.as_str())) {
+            None => Ok(()),
+            Some(key) => Err(self.err_at(
+                key,
+                format!(
+                    "unknown field; expected one of {}{}",
+                    allowed.join(", "),
+                    suggestion(key, allowed.iter().copied())
+                ),
+            )),
+        }
+    }
+
+    /// Field `key`, if present.
+    pub(crate) fn get<'c>(&'c self, key: &str) -> Option<Node<'v, 'c>> {
+        let (k, v) = self.map.get_key_value(key)?;
+        Some(self.node.child(v, Seg::Key(k)))
+    }
+
+    /// Field `key`, which must be present.
+    pub(crate) fn req<'c>(&'c self, key: &str) -> Result<Node<'v, 'c>> {
+        self.get(key)
+            .ok_or_else(|| self.err_at(key, "missing required field"))
+    }
+
+    /// The fields in key order (names and nodes).
+    pub(crate) fn fields<'c>(&'c self) -> impl Iterator<Item = (&'v str, Node<'v, 'c>)> + 'c {
+        self.map
+            .iter()
+            .map(move |(k, v)| (k.as_str(), self.node.child(v, Seg::Key(k))))
+    }
+
+    /// Optional boolean field `key`, `false` when absent.
+    pub(crate) fn flag(&self, key: &str) -> Result<bool> {
+        self.get(key).map_or(Ok(false), |n| n.bool())
+    }
+}
+
+/// The path segments of the duplicate-key walker, owned.
+enum OwnedSeg {
+    Key(String),
+    Index(usize),
+}
+
+/// Walks a JSON document and fails at the first object with a repeated key
+/// (serde_json::Value would silently keep the last one). On failure `stack`
+/// is left holding the path of the repeated key.
+struct DupWalker<'s> {
+    stack: &'s mut Vec<OwnedSeg>,
+}
+
+impl<'de> DeserializeSeed<'de> for DupWalker<'_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> std::result::Result<(), D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+/// Visitor methods that accept a scalar.
+macro_rules! accept_scalars {
+    ($($method:ident($ty:ty)),*) => {
+        $(fn $method<E>(self, _: $ty) -> std::result::Result<(), E> {
+            Ok(())
+        })*
+    };
+}
+
+impl<'de> Visitor<'de> for DupWalker<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("any JSON value")
+    }
+    accept_scalars!(
+        visit_bool(bool),
+        visit_i64(i64),
+        visit_u64(u64),
+        visit_f64(f64),
+        visit_str(&str)
+    );
+    fn visit_unit<E>(self) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<(), A::Error> {
+        for i in 0.. {
+            self.stack.push(OwnedSeg::Index(i));
+            let more = seq.next_element_seed(DupWalker { stack: self.stack })?;
+            self.stack.pop();
+            if more.is_none() {
+                break;
+            }
+        }
+        Ok(())
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
+        let mut seen = HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let repeated = !seen.insert(key.clone());
+            self.stack.push(OwnedSeg::Key(key));
+            if repeated {
+                return Err(de::Error::custom("duplicate key"));
+            }
+            map.next_value_seed(DupWalker { stack: self.stack })?;
+            self.stack.pop();
+        }
+        Ok(())
+    }
+}
+
+/// Fails if any object in `text` (already known to be valid JSON) repeats a key.
+fn check_duplicate_keys(text: &str, file: &str) -> Result<()> {
+    let mut stack = Vec::new();
+    let mut de = serde_json::Deserializer::from_str(text);
+    let Err(e) = (DupWalker { stack: &mut stack }).deserialize(&mut de) else {
+        return Ok(());
+    };
+    let segs: Vec<Seg<'_>> = stack
+        .iter()
+        .map(|s| match s {
+            OwnedSeg::Key(k) => Seg::Key(k),
+            OwnedSeg::Index(i) => Seg::Index(*i),
+        })
+        .collect();
+    match segs.last() {
+        Some(Seg::Key(key)) if e.is_data() => Err(InputError::new(
+            file,
+            render_path(&segs),
+            format!(
+                "duplicate key {} (line {}, column {}); a key may appear only once in an object",
+                quote(key),
+                e.line(),
+                e.column()
+            ),
+        )),
+        _ => Err(malformed(file, &e)),
+    }
+}
+
+/// Reads the `type` field of `obj`. If it is missing, unknown fields are
+/// reported first (a misspelt `type` is then found), checked against `all`.
+pub(super) fn read_type<'v>(
+    obj: &Obj<'v, '_>,
+    kind: &str,
+    known: &[&str],
+    unsupported: &[&str],
+    all: &[&str],
+) -> Result<&'v str> {
+    match obj.get("type") {
+        Some(t) => t.type_name(kind, known, unsupported),
+        None => {
+            obj.allow(all)?;
+            Err(obj.err_at(
+                "type",
+                format!(
+                    "missing required field (the {kind} type: one of {})",
+                    known.join(", ")
+                ),
+            ))
+        }
+    }
+}

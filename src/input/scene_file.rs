@@ -1,0 +1,375 @@
+//! Scene files (`scenes/*.json`): description structs, loading, validation.
+//!
+//! The format: docs/formats.md, "Scene files". All lengths are in metres.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::desc::{LightDesc, MaterialDesc, SceneDesc, ShapeDesc, ShapeGeometry};
+use super::error::InputError;
+use super::json::{no_such_name, parse_document, quote, read_type, Node, Obj, Result};
+
+/// Reads and validates the scene file at `path`.
+///
+/// A file that cannot be read is an [`InputError`] naming it, with an empty
+/// field.
+pub fn load_scene(path: &Path) -> std::result::Result<SceneDesc, InputError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::new(&file, "", format!("cannot read the scene file: {e}")))?;
+    parse_scene(&text, &file)
+}
+
+/// Parses and validates scene JSON `text`; `file` names it in errors.
+///
+/// An empty document `{}` is a valid, empty scene.
+pub fn parse_scene(text: &str, file: &str) -> std::result::Result<SceneDesc, InputError> {
+    let value = parse_document(text, file)?;
+    let root = Node::root(&value, file);
+    let top = root.obj()?;
+    top.allow(&["materials", "shapes", "lights"])?;
+    let materials = match top.get("materials") {
+        Some(node) => parse_materials(&node)?,
+        None => Vec::new(),
+    };
+    let (shapes, imported) = match top.get("shapes") {
+        Some(node) => parse_shapes(&node, &materials, file)?,
+        None => (Vec::new(), Vec::new()),
+    };
+    let mut materials = materials;
+    let mut lights = match top.get("lights") {
+        Some(node) => parse_lights(&node)?,
+        None => Vec::new(),
+    };
+    // glTF materials and lights come after the file's own.
+    let imports = super::gltf::merge(imported, &mut materials, &mut lights);
+    Ok(SceneDesc {
+        file: file.to_string(),
+        materials,
+        shapes,
+        lights,
+        imports,
+    })
+}
+
+fn parse_materials(node: &Node<'_, '_>) -> Result<Vec<MaterialDesc>> {
+    let obj = node.obj()?;
+    let mut fields: Vec<_> = obj.fields().collect();
+    fields.sort_by_key(|&(name, _)| name);
+    let mut out = Vec::new();
+    for (name, mat) in fields {
+        if name.trim().is_empty() {
+            return Err(mat.err("a material name must not be empty or blank"));
+        }
+        let m = mat.obj()?;
+        let kind = super::material_file::parse_material(&m)?;
+        out.push(MaterialDesc {
+            name: name.to_string(),
+            kind,
+        });
+    }
+    Ok(out)
+}
+
+const SHAPE_COMMON: [&str; 5] = ["name", "type", "material", "emission", "two_sided"];
+const SHAPE_TYPES: [&str; 5] = ["rectangle", "disk", "sphere", "triangles", "gltf"];
+
+fn shape_fields(extra: &[&'static str]) -> Vec<&'static str> {
+    let mut v = SHAPE_COMMON.to_vec();
+    v.extend_from_slice(extra);
+    v
+}
+
+/// The glTF imports of [`parse_shapes`], each with its range of shapes.
+type Imports = Vec<(super::gltf::Imported, std::ops::Range<usize>)>;
+
+fn parse_shapes(
+    node: &Node<'_, '_>,
+    materials: &[MaterialDesc],
+    file: &str,
+) -> Result<(Vec<ShapeDesc>, Imports)> {
+    let by_name: HashMap<&str, usize> = materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (m.name.as_str(), i))
+        .collect();
+    let mut shapes: Vec<ShapeDesc> = Vec::new();
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut imports: Imports = Vec::new();
+    let mut gltf_materials = 0;
+    for (index, shape_node) in node.elems()?.enumerate() {
+        let obj = shape_node.obj()?;
+        let duplicate = |name: &str, first: usize| {
+            obj.err_at(
+                "name",
+                format!(
+                    "duplicate shape name {}: shapes[{first}] already has it (shape names must be unique)",
+                    quote(name)
+                ),
+            )
+        };
+        // A glTF import becomes many shapes (and materials and lights).
+        if obj.get("type").and_then(|t| t.str().ok()) == Some("gltf") {
+            let base = materials.len() + gltf_materials;
+            let mut imp = super::gltf::import(&obj, file, base)?;
+            gltf_materials += imp.materials.len();
+            let start = shapes.len();
+            for name in std::iter::once(&imp.import.name).chain(imp.shapes.iter().map(|s| &s.name))
+            {
+                if let Some(&first) = seen.get(name) {
+                    return Err(duplicate(name, first));
+                }
+                seen.insert(name.clone(), index);
+            }
+            shapes.append(&mut imp.shapes);
+            imports.push((imp, start..shapes.len()));
+            continue;
+        }
+        let shape = parse_shape(&shape_node, materials, &by_name)?;
+        if let Some(&first) = seen.get(&shape.name) {
+            return Err(duplicate(&shape.name, first));
+        }
+        seen.insert(shape.name.clone(), index);
+        shapes.push(shape);
+    }
+    Ok((shapes, imports))
+}
+
+fn parse_shape(
+    node: &Node<'_, '_>,
+    materials: &[MaterialDesc],
+    by_name: &HashMap<&str, usize>,
+) -> Result<ShapeDesc> {
+    let obj = node.obj()?;
+    let all = shape_fields(&[
+        "center",
+        "u",
+        "v",
+        "normal",
+        "radius",
+        "positions",
+        "indices",
+        "file",
+    ]);
+    let ty = read_type(&obj, "shape", &SHAPE_TYPES, &[], &all)?;
+    let own: &[&'static str] = match ty {
+        "rectangle" => &["center", "u", "v"],
+        "disk" => &["center", "normal", "radius"],
+        "sphere" => &["center", "radius"],
+        _ => &["positions", "indices"],
+    };
+    obj.allow(&shape_fields(own))?;
+    let name = obj.req("name")?.name()?.to_string();
+    let geometry = match ty {
+        "rectangle" => {
+            let (center, u, v) = parse_rectangle(&obj)?;
+            ShapeGeometry::Rectangle { center, u, v }
+        }
+        "disk" => {
+            let center = obj.req("center")?.vec3()?;
+            let normal = obj.req("normal")?.direction()?;
+            let radius = obj.req("radius")?.positive()?;
+            check_area(&obj, "radius", std::f64::consts::PI * radius * radius)?;
+            ShapeGeometry::Disk {
+                center,
+                normal,
+                radius,
+            }
+        }
+        "sphere" => {
+            let center = obj.req("center")?.vec3()?;
+            let radius = obj.req("radius")?.positive()?;
+            check_area(&obj, "radius", 4.0 * std::f64::consts::PI * radius * radius)?;
+            ShapeGeometry::Sphere { center, radius }
+        }
+        _ => parse_triangles(&obj)?,
+    };
+    let material = resolve_material(&obj.req("material")?, materials, by_name)?;
+    let emission = match obj.get("emission") {
+        None => None,
+        Some(e) => {
+            let e = e.obj()?;
+            e.allow(&["radiance"])?;
+            Some(e.req("radiance")?.non_negative("radiance")?)
+        }
+    };
+    Ok(ShapeDesc {
+        name,
+        geometry,
+        material,
+        emission,
+        two_sided: obj.flag("two_sided")?,
+    })
+}
+
+fn resolve_material(
+    node: &Node<'_, '_>,
+    materials: &[MaterialDesc],
+    by_name: &HashMap<&str, usize>,
+) -> Result<usize> {
+    let name = node.str()?;
+    if let Some(&i) = by_name.get(name) {
+        return Ok(i);
+    }
+    Err(node.err(no_such_name(
+        "material",
+        name,
+        "",
+        "materials",
+        "the scene defines no materials; add a \"materials\" object",
+        materials.iter().map(|m| m.name.as_str()),
+    )))
+}
+
+/// Fails unless a derived area is finite (huge coordinates can overflow).
+fn check_area(obj: &Obj<'_, '_>, key: &str, area: f64) -> Result<()> {
+    if area.is_finite() {
+        Ok(())
+    } else {
+        Err(obj.err_at(key, "too large: the shape's area overflows"))
+    }
+}
+
+/// Reads `center`, `u`, `v` of `obj` as a rectangle of non-zero area.
+pub(crate) fn parse_rectangle(obj: &Obj<'_, '_>) -> Result<(DVec3, DVec3, DVec3)> {
+    let center = obj.req("center")?.vec3()?;
+    let u = obj.req("u")?.vec3()?;
+    let v = obj.req("v")?.vec3()?;
+    let cross = u.cross(v);
+    if !cross.is_finite() || !(u.length() * v.length()).is_finite() {
+        return Err(obj.err("rectangle too large: u × v overflows"));
+    }
+    if cross.length() <= 1e-12 * u.length() * v.length() {
+        return Err(obj.err(
+            "zero-area rectangle: the half-edge vectors u and v must be non-zero and not parallel",
+        ));
+    }
+    Ok((center, u, v))
+}
+
+fn parse_triangles(obj: &Obj<'_, '_>) -> Result<ShapeGeometry> {
+    let positions_node = obj.req("positions")?;
+    let positions = positions_node
+        .elems()?
+        .map(|p| p.vec3())
+        .collect::<Result<Vec<DVec3>>>()?;
+    let indices_node = obj.req("indices")?;
+    let mut indices = Vec::new();
+    for (t, tri_node) in indices_node
+        .nonempty_elems("triangles [i, j, k]")?
+        .enumerate()
+    {
+        let tri: [u32; 3] = tri_node.uints(0, "a triangle [i, j, k] of 3 indices")?;
+        let mut p = [DVec3::ZERO; 3];
+        for (k, (&i, corner)) in tri.iter().zip(&mut p).enumerate() {
+            match positions.get(i as usize) {
+                Some(&pos) => *corner = pos,
+                None => {
+                    return Err(tri_node.elems()?.nth(k).map_or_else(
+                        || tri_node.err("index out of range"),
+                        |n| n.err(out_of_range(i, positions.len())),
+                    ))
+                }
+            }
+        }
+        let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+        let cross = e1.cross(e2);
+        if !cross.is_finite() || !(e1.length() * e2.length()).is_finite() {
+            return Err(tri_node.err(format!("triangle {t} is too large: its area overflows")));
+        }
+        if cross.length() <= 1e-12 * e1.length() * e2.length() {
+            return Err(tri_node.err(format!(
+                "zero-area triangle {t} (positions {}, {}, {} are collinear or repeated)",
+                tri[0], tri[1], tri[2]
+            )));
+        }
+        indices.push(tri);
+    }
+    Ok(ShapeGeometry::Triangles { positions, indices })
+}
+
+fn out_of_range(i: u32, n: usize) -> String {
+    match n {
+        0 => format!("index {i} is out of range: the shape has no positions"),
+        1 => format!("index {i} is out of range: the shape has 1 position (index 0)"),
+        _ => format!(
+            "index {i} is out of range: the shape has {n} positions (indices 0 to {})",
+            n - 1
+        ),
+    }
+}
+
+fn parse_lights(node: &Node<'_, '_>) -> Result<Vec<LightDesc>> {
+    let mut lights = Vec::new();
+    let mut environment: Option<usize> = None;
+    for (index, light_node) in node.elems()?.enumerate() {
+        let obj = light_node.obj()?;
+        let ty = read_type(
+            &obj,
+            "light",
+            &["point", "spot", "directional", "environment"],
+            &[],
+            &[
+                "type",
+                "position",
+                "intensity",
+                "radiance",
+                "direction",
+                "half_angle_deg",
+                "irradiance",
+            ],
+        )?;
+        let light = if ty == "point" {
+            obj.allow(&["type", "position", "intensity"])?;
+            LightDesc::Point {
+                position: obj.req("position")?.vec3()?,
+                intensity: obj.req("intensity")?.non_negative("intensity")?,
+            }
+        } else if ty == "spot" {
+            obj.allow(&[
+                "type",
+                "position",
+                "direction",
+                "intensity",
+                "half_angle_deg",
+            ])?;
+            let position = obj.req("position")?.vec3()?;
+            let direction = obj.req("direction")?.direction()?;
+            let intensity = obj.req("intensity")?.non_negative("intensity")?;
+            let angle = obj.req("half_angle_deg")?;
+            let half_angle_deg = angle.in_range(0.0, 90.0)?;
+            if half_angle_deg == 0.0 {
+                return Err(angle.err(
+                    "a spot's half_angle_deg must be > 0 (a zero cone emits nothing); expected a number in (0, 90]",
+                ));
+            }
+            LightDesc::Spot {
+                position,
+                direction,
+                intensity,
+                half_angle_deg,
+            }
+        } else if ty == "directional" {
+            obj.allow(&["type", "direction", "irradiance"])?;
+            LightDesc::Directional {
+                direction: obj.req("direction")?.direction()?,
+                irradiance: obj.req("irradiance")?.non_negative("irradiance")?,
+            }
+        } else {
+            obj.allow(&["type", "radiance"])?;
+            if let Some(first) = environment {
+                return Err(obj.err(format!(
+                    "a scene may have at most one environment light; lights[{first}] is one already"
+                )));
+            }
+            environment = Some(index);
+            LightDesc::Environment {
+                radiance: obj.req("radiance")?.non_negative("radiance")?,
+            }
+        };
+        lights.push(light);
+    }
+    Ok(lights)
+}
