@@ -16,6 +16,7 @@ pub mod inspect;
 pub mod light;
 pub mod math;
 pub mod output;
+pub mod radiosity;
 pub mod run;
 pub mod scene;
 pub mod sensor;

@@ -40,6 +40,10 @@ pub(super) struct BenchArgs {
     /// Worker threads.
     #[arg(long)]
     threads: Option<usize>,
+    /// Run the radiosity benchmark instead: form factors, memory and solves
+    /// at 1k to 50k elements (docs/performance.md).
+    #[arg(long, conflicts_with = "camera")]
+    radiosity: bool,
 }
 
 pub(super) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
@@ -67,7 +71,11 @@ pub(super) fn cmd_bench(a: BenchArgs) -> Result<(), Failure> {
     if open {
         let mut line = |l: String| out.line(&l);
         pool.install(|| {
-            if a.coverage {
+            if a.radiosity {
+                crate::radiosity::bench::run(&mut |l| {
+                    line(l.to_string());
+                })
+            } else if a.coverage {
                 crate::bench::coverage::coverage(&a.root, a.replications, a.scale, &mut line)
                     .map(|_| ())
             } else if a.camera {

@@ -8,14 +8,18 @@
 //! - [`validate`]: `radsense validate`, the analytic cases.
 //! - [`bench`]: `radsense bench`, throughput and efficiency (and coverage).
 //! - [`tradeoff`]: `radsense tradeoff`, the speed–accuracy trade.
+//! - [`viewfactors`]: `radsense viewfactors`, the view-factor matrix; and
+//!   [`radiosity`], `run --estimator radiosity`.
 
 mod bench;
 mod inspect;
 mod outputs;
 mod progress;
+mod radiosity;
 mod run;
 mod tradeoff;
 mod validate;
+mod viewfactors;
 mod views;
 
 use crate::scene::InputError;
@@ -45,6 +49,19 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Measure the speed-accuracy trade of every estimator on a scene: CSV and SVG plots.
     Tradeoff(tradeoff::TradeoffArgs),
+    /// View factors F_ij between the patch bins of a sensor file, or between the scene's shapes.
+    Viewfactors(viewfactors::ViewfactorsArgs),
+}
+
+/// The measurement vector's output format (`--format`; docs/formats.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum FormatArg {
+    /// The JSON measurement vector.
+    Json,
+    /// One CSV row per measurement.
+    Csv,
+    /// A table for the terminal.
+    Table,
 }
 
 /// A failure with its exit code.
@@ -230,6 +247,7 @@ pub fn main_from_env() -> i32 {
         Command::Bench(a) => bench::cmd_bench(a),
         Command::Validate(a) => validate::cmd_validate(a),
         Command::Tradeoff(a) => tradeoff::cmd_tradeoff(a),
+        Command::Viewfactors(a) => viewfactors::cmd_viewfactors(a),
     };
     match r {
         Ok(()) => 0,

@@ -2,7 +2,9 @@
 //! outputs (the measurement vector, camera images, previews).
 
 use super::views::{summary, ViewArgs};
-use super::{bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, Stdout};
+use super::{
+    bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, FormatArg, Stdout,
+};
 use crate::estimator::{Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::output::{self, preview, Sources};
@@ -16,13 +18,15 @@ use std::path::{Path, PathBuf};
 /// Default iterations when no stopping rule is given.
 pub const DEFAULT_SPP: u64 = 4096;
 
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum EstimatorArg {
     Bdpt,
     Path,
     Light,
     /// Pilot runs of each, then the most efficient per sensor group.
     Auto,
+    /// Deterministic radiosity (diffuse scenes only; docs/radiosity.md).
+    Radiosity,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -35,13 +39,6 @@ enum MisArg {
 enum SamplerArg {
     Sobol,
     Independent,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum FormatArg {
-    Json,
-    Csv,
-    Table,
 }
 
 #[derive(Args, Debug)]
@@ -63,8 +60,9 @@ pub(super) struct RunArgs {
     /// With --rel-error: a standard error at most this (in the measurement's unit) also counts as converged.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     abs_error: f64,
-    /// Estimator: all BDPT strategies, the path- or light-tracing subset, or
-    /// auto (short pilots of each, then the most efficient per sensor group).
+    /// Estimator: all BDPT strategies, the path- or light-tracing subset,
+    /// auto (short pilots of each, then the most efficient per sensor group)
+    /// or radiosity (deterministic, diffuse scenes only).
     #[arg(long, value_enum, default_value = "bdpt")]
     estimator: EstimatorArg,
     /// MIS heuristic.
@@ -84,13 +82,13 @@ pub(super) struct RunArgs {
     seed: u64,
     /// Worker threads (results do not depend on it); at most 4 per core.
     #[arg(long, allow_negative_numbers = true, value_parser = unsigned::<usize>)]
-    threads: Option<usize>,
+    pub(super) threads: Option<usize>,
     /// Refuse a run whose estimated memory exceeds this many bytes (suffix K, M, G or T: powers of 1024); default: the memory available.
     #[arg(long, value_name = "BYTES", value_parser = bytes_arg)]
     max_memory: Option<u64>,
     /// Write the measurement vector to this file.
     #[arg(short, long)]
-    output: Option<PathBuf>,
+    pub(super) output: Option<PathBuf>,
     /// Write an 8-bit grey PNG quick look of each camera (thin_lens) to this
     /// file: linear value / white point, then the sRGB curve; the white point
     /// is the 99.5th percentile of the positive pixels that see no emitter
@@ -101,13 +99,15 @@ pub(super) struct RunArgs {
     preview: Option<PathBuf>,
     /// Format of the output (default: json for -o, a table on the terminal otherwise).
     #[arg(long, value_enum)]
-    format: Option<FormatArg>,
+    pub(super) format: Option<FormatArg>,
     /// No progress bar and no table.
     #[arg(short, long)]
-    quiet: bool,
+    pub(super) quiet: bool,
     /// Plots, image paths and how previews look.
     #[command(flatten)]
     views: ViewArgs,
+    #[command(flatten)]
+    pub(super) radiosity: super::radiosity::RadiosityArgs,
 }
 
 fn parse_strategy(s: &str) -> Result<(usize, usize), Failure> {
@@ -164,6 +164,9 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
                 EstimatorArg::Bdpt | EstimatorArg::Auto => Strategies::Bdpt,
                 EstimatorArg::Path => Strategies::Path,
                 EstimatorArg::Light => Strategies::Light,
+                // Radiosity runs no Monte Carlo estimator (see `cmd_run`);
+                // its settings are never used.
+                EstimatorArg::Radiosity => Strategies::Bdpt,
             },
             heuristic: match a.mis {
                 MisArg::Balance => Heuristic::Balance,
@@ -182,10 +185,10 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
 }
 
 /// The scene and the names of its two files (for the report).
-struct Loaded {
-    scene: Scene,
-    scene_name: String,
-    sensors_name: String,
+pub(super) struct Loaded {
+    pub(super) scene: Scene,
+    pub(super) scene_name: String,
+    pub(super) sensors_name: String,
 }
 
 /// Load the scene of the arguments (the embedded default without any).
@@ -310,6 +313,25 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let mut loaded = load(&a)?;
     for w in &loaded.scene.warnings {
         eprintln!("radsense: warning: {w}");
+    }
+    if a.estimator == EstimatorArg::Radiosity {
+        let base = a.sensors.as_deref().and_then(Path::parent);
+        outputs::check(
+            a.output.as_deref(),
+            &loaded.scene,
+            base.unwrap_or(Path::new("")),
+            None,
+        )?;
+        return super::radiosity::run(&super::radiosity::Request {
+            scene: &loaded.scene,
+            scene_name: &loaded.scene_name,
+            sensors_name: &loaded.sensors_name,
+            output: a.output.as_deref(),
+            format: a.format,
+            quiet: a.quiet,
+            threads: a.threads,
+            args: &a.radiosity,
+        });
     }
     // Checked before the run: no camera is bad input, not a late failure.
     let previews = a

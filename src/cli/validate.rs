@@ -29,11 +29,31 @@ pub(super) struct ValidateArgs {
     /// case has no reference for yet.
     #[arg(long, requires = "measure_sigmas")]
     only_missing: bool,
+    /// Print the radiosity rows instead: the diffuse analytic cases, and
+    /// BDPT against radiosity on the Cornell and default rooms
+    /// (docs/radiosity.md).
+    #[arg(long, conflicts_with = "measure_sigmas")]
+    radiosity: bool,
 }
 
 pub(super) fn cmd_validate(a: ValidateArgs) -> Result<(), Failure> {
     check_positive("--scale", Some(a.scale))?;
     let pool = pool(a.threads)?;
+    if a.radiosity {
+        let spp = ((4096.0 * a.scale) as u64).max(2);
+        let checks = pool.install(|| crate::radiosity::verify::all(&a.root, a.seed, spp))?;
+        let mut out = Stdout::new();
+        out.write(|w| w.write_all(crate::radiosity::verify::markdown(&checks).as_bytes()));
+        out.finish()?;
+        let failed = checks.iter().filter(|c| !c.passes()).count();
+        return match failed {
+            0 => Ok(()),
+            n => Err(Failure {
+                code: 1,
+                message: format!("{n} of {} radiosity checks failed", checks.len()),
+            }),
+        };
+    }
     if let Some(seeds) = a.measure_sigmas {
         if seeds < 2 {
             return Err(super::usage(

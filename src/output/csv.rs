@@ -13,14 +13,25 @@ fn field(text: &str) -> String {
 }
 
 /// CSV with a header row; unreachable values are empty fields, and
-/// `reason` (after `status`) is empty when the status is `ok`.
+/// `reason` (after `status`) is empty when the status is `ok`. Radiosity
+/// rows add a last column, `discretization_error` (docs/formats.md).
 pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
-    writeln!(s, "sensor,bin,value,std_error,unit,samples,status,reason")?;
+    let disc = rows.iter().any(|r| r.discretization_error.is_some());
+    let extra = if disc { ",discretization_error" } else { "" };
+    writeln!(
+        s,
+        "sensor,bin,value,std_error,unit,samples,status,reason{extra}"
+    )?;
     for r in rows {
         let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
+        let extra = if disc {
+            format!(",{}", num(r.discretization_error))
+        } else {
+            String::new()
+        };
         writeln!(
             s,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}{extra}",
             field(r.sensor),
             r.bin,
             num(r.value),

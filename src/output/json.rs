@@ -60,6 +60,8 @@ struct Measurement<'a> {
     bin: u32,
     value: Option<f64>,
     std_error: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    discretization_error: Option<f64>,
     unit: &'static str,
     samples: u64,
     status: &'static str,
@@ -70,7 +72,7 @@ struct Measurement<'a> {
 }
 
 /// The rows as a JSON array, serialised one by one.
-struct Measurements<'a>(&'a [Row<'a>]);
+pub struct Measurements<'a>(pub &'a [Row<'a>]);
 
 impl Serialize for Measurements<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
@@ -81,6 +83,7 @@ impl Serialize for Measurements<'_> {
                 bin: r.bin,
                 value: r.value,
                 std_error: r.std_error,
+                discretization_error: r.discretization_error,
                 unit: r.unit,
                 samples: r.samples,
                 status: r.status(),

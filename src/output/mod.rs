@@ -14,7 +14,7 @@ mod table;
 
 pub use csv::write_csv;
 pub use file::{check_writable, same_file, write_atomically, write_atomically_with};
-pub use json::{settings_json, write_json};
+pub use json::{settings_json, write_json, Measurements};
 pub use table::write_table;
 
 use crate::run::trust::{self, Verdict};
@@ -46,6 +46,10 @@ pub struct Row<'a> {
     pub verdict: Option<Verdict>,
     /// Bins in the measurement's group (for the reasons' path counts).
     pub bins: u32,
+    /// Radiosity only: an estimate of |value − exact| from one refinement
+    /// (not a standard error; docs/radiosity.md); `None` for the Monte
+    /// Carlo estimators.
+    pub discretization_error: Option<f64>,
 }
 
 impl Row<'_> {
@@ -128,6 +132,7 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
                 unconverged,
                 verdict,
                 bins: g.bins(),
+                discretization_error: None,
             });
         }
     }

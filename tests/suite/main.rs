@@ -31,6 +31,8 @@ mod outputs;
 mod plots;
 mod preview;
 mod preview_look;
+mod radiosity;
+mod radiosity_cli;
 mod robust;
 mod robustness;
 mod sensor_errors;

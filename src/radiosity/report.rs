@@ -1,0 +1,148 @@
+//! The radiosity measurement vector: the same rows as the Monte Carlo
+//! estimators (src/output/), with `std_error: null` and a
+//! `discretization_error`, and settings that say how the system was
+//! solved.
+
+use super::{Options, Outcome};
+use crate::output::{Measurements, Row};
+use serde::Serialize;
+use std::io::{self, Write};
+
+/// What `notes` says about the error column.
+pub const ERROR_NOTE: &str = "radiosity: discretization_error is not a standard error: it is |v_h - v_2h| (the reported mesh h against its coarsening 2h, each coarse element the union of four reported ones) plus the quadrature error estimate of the gather, an estimate of |value - exact|; std_error is null";
+
+/// The rows (value, no standard error, the refinement estimate; `samples`
+/// is the number of elements of the reported mesh).
+pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
+    o.measurements
+        .iter()
+        .map(|m| Row {
+            sensor: &m.sensor,
+            bin: m.bin,
+            value: Some(m.value),
+            std_error: None,
+            unit: m.unit,
+            samples: o.elements.0 as u64,
+            unreachable: None,
+            // A deterministic value: no error bar to judge, and its
+            // status is `ok` with the discretisation error beside it.
+            unconverged: None,
+            verdict: None,
+            bins: 1,
+            discretization_error: Some(m.discretization_error),
+        })
+        .collect()
+}
+
+/// Settings as written to outputs, in reading order.
+#[derive(Serialize)]
+pub struct Settings {
+    estimator: &'static str,
+    max_element: f64,
+    elements: usize,
+    coarse_elements: usize,
+    unknowns: usize,
+    solver: &'static str,
+    residual: f64,
+    coarse_residual: f64,
+    cg_iterations: usize,
+    form_factor_error: f64,
+    form_factor_target: f64,
+    matrix_bytes: u64,
+}
+
+/// Settings as written to outputs.
+pub fn settings_json(opts: &Options, o: &Outcome) -> Settings {
+    Settings {
+        estimator: "radiosity",
+        max_element: o.max_element,
+        elements: o.elements.0,
+        coarse_elements: o.elements.1,
+        unknowns: o.unknowns.0,
+        solver: o.method,
+        residual: o.residual.0,
+        coarse_residual: o.residual.1,
+        cg_iterations: o.iterations,
+        form_factor_error: o.form_factor_error,
+        form_factor_target: opts.target_rel,
+        matrix_bytes: o.matrix_bytes,
+    }
+}
+
+/// The report, keys in reading order (as the Monte Carlo one's).
+#[derive(Serialize)]
+struct Report<'a> {
+    radsense: &'static str,
+    scene: &'a str,
+    sensors: &'a str,
+    settings: Settings,
+    time_s: f64,
+    notes: Vec<String>,
+    measurements: Measurements<'a>,
+}
+
+/// Write the JSON measurement vector.
+pub fn write_json(
+    w: &mut dyn Write,
+    scene: &str,
+    sensors: &str,
+    opts: &Options,
+    o: &Outcome,
+    rows: &[Row],
+) -> io::Result<()> {
+    let r = Report {
+        radsense: env!("CARGO_PKG_VERSION"),
+        scene,
+        sensors,
+        settings: settings_json(opts, o),
+        time_s: o.seconds[3],
+        notes: vec![ERROR_NOTE.to_string()],
+        measurements: Measurements(rows),
+    };
+    serde_json::to_writer_pretty(&mut *w, &r)?;
+    w.write_all(b"\n")
+}
+
+/// A table for people.
+pub fn write_table(w: &mut dyn Write, scene: &str, sensors: &str, o: &Outcome) -> io::Result<()> {
+    writeln!(
+        w,
+        "radsense {}: {scene} + {sensors}  [radiosity, {} elements ({} coarse), {} unknowns, {}, residual {:.1e}]",
+        env!("CARGO_PKG_VERSION"),
+        o.elements.0,
+        o.elements.1,
+        o.unknowns.0,
+        o.method,
+        o.residual.0
+    )?;
+    let wd = o
+        .measurements
+        .iter()
+        .map(|m| m.sensor.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    writeln!(
+        w,
+        "{:<wd$} {:>5} {:>14} {:>12} {:>8}  {:<13}",
+        "sensor", "bin", "value", "discr_error", "rel", "unit"
+    )?;
+    for m in &o.measurements {
+        let rel = if m.value != 0.0 {
+            format!("{:.2e}", m.discretization_error / m.value.abs())
+        } else {
+            "-".into()
+        };
+        writeln!(
+            w,
+            "{:<wd$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13}",
+            m.sensor, m.bin, m.value, m.discretization_error, rel, m.unit
+        )?;
+    }
+    writeln!(
+        w,
+        "form factors {:.2} s, solves {:.2} s, gathers {:.2} s, total {:.2} s",
+        o.seconds[0], o.seconds[1], o.seconds[2], o.seconds[3]
+    )?;
+    writeln!(w, "note: {ERROR_NOTE}")
+}

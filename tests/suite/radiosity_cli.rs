@@ -1,0 +1,269 @@
+//! Radiosity through the command line: `viewfactors` writes JSON and CSV
+//! that read back, `run --estimator radiosity` writes the measurement
+//! vector, and bad input is refused with the file and field.
+
+use crate::radiosity::{with_sensors, P};
+use radsense::radiosity::{self, viewfactors, Options};
+use radsense::scene::load_files;
+use std::path::Path;
+
+fn radsense(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("runs")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("radsense-radiosity-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    dir.join(name)
+}
+
+/// `viewfactors` writes the JSON of DESIGN.md and the CSV matrix, and both
+/// read back to the same matrix, which the patch-level solver accepts
+/// (the furnace: B = π L_e/(1 − ρ) from the read-back matrix).
+#[test]
+fn viewfactors_command_writes_json_and_csv_that_read_back() {
+    let (j, c) = (tmp("f.json"), tmp("f.csv"));
+    for out in [&j, &c] {
+        let o = radsense(&[
+            "viewfactors",
+            "scenes/analytic/furnace_05.json",
+            "-o",
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let text = std::fs::read_to_string(&j).expect("json");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let keys: Vec<&str> = v
+        .as_object()
+        .expect("object")
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    assert_eq!(keys.len(), 6, "{keys:?}");
+    for k in [
+        "names",
+        "areas",
+        "matrix",
+        "error",
+        "reciprocity_error",
+        "closure",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["names"][0], "floor");
+    let a = viewfactors::read(&text, "f.json").expect("json back");
+    let csv = std::fs::read_to_string(&c).expect("csv");
+    assert!(
+        csv.starts_with(",floor,ceiling,west,east,south,north\nfloor,"),
+        "{csv}"
+    );
+    let b = viewfactors::read(&csv, "f.csv").expect("csv back");
+    assert_eq!(a.names, b.names);
+    for (ra, rb) in a.matrix.iter().zip(&b.matrix) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!((x - y).abs() <= 1e-15 * x.abs().max(1e-300), "{x} {y}");
+        }
+    }
+    let e = std::f64::consts::PI;
+    let bsol = viewfactors::solve_matrix(&b, &[0.5; 6], &[e; 6]).expect("solve");
+    for x in bsol {
+        assert!((x - 2.0 * e).abs() < 1e-12, "{x}");
+    }
+    // Patch bins and a bad CSV.
+    let o = radsense(&[
+        "viewfactors",
+        "scenes/analytic/furnace_05.json",
+        "--sensors",
+        "sensors/analytic/furnace_05.json",
+    ]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    assert_eq!(
+        v["names"],
+        serde_json::json!(["floor[0]", "floor[1]", "floor[2]", "floor[3]"])
+    );
+    let err = viewfactors::read(",a,b\na,1,x\nb,0,1\n", "bad.csv").expect_err("bad");
+    assert!(
+        err.to_string().contains("bad.csv") && err.to_string().contains("row 2"),
+        "{err}"
+    );
+}
+
+/// `run --estimator radiosity`: the measurement vector with std_error
+/// null and a discretization_error, in JSON and CSV.
+#[test]
+fn radiosity_run_writes_the_measurement_vector() {
+    let j = tmp("r.json");
+    let o = radsense(&[
+        "run",
+        "scenes/analytic/parallel_squares.json",
+        "--sensors",
+        "sensors/analytic/parallel_squares.json",
+        "--estimator",
+        "radiosity",
+        "-q",
+        "-o",
+        j.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&j).expect("out")).expect("json");
+    assert_eq!(v["settings"]["estimator"], "radiosity");
+    let m = &v["measurements"][0];
+    assert!(m["std_error"].is_null(), "{m}");
+    assert_eq!(m["status"], "ok");
+    let (value, d) = (
+        m["value"].as_f64().expect("value"),
+        m["discretization_error"].as_f64().expect("d"),
+    );
+    assert!(
+        (value - 0.6277684243304007).abs() < 1e-9 && d < 1e-9,
+        "{value} {d}"
+    );
+    assert!(v["notes"][0]
+        .as_str()
+        .expect("note")
+        .contains("not a standard error"));
+    let o = radsense(&[
+        "run",
+        "scenes/analytic/parallel_squares.json",
+        "--sensors",
+        "sensors/analytic/parallel_squares.json",
+        "--estimator",
+        "radiosity",
+        "--format",
+        "csv",
+    ]);
+    let csv = String::from_utf8_lossy(&o.stdout).into_owned();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("sensor,bin,value,std_error,unit,samples,status,discretization_error")
+    );
+    let row: Vec<&str> = lines.next().expect("row").split(',').collect();
+    assert_eq!(row.len(), 8, "{row:?}");
+    assert_eq!(row[3], "");
+    assert_eq!(row[6], "ok");
+}
+
+/// Bad input: clear errors naming the file and the field, exit 2, no
+/// output file; never a panic.
+#[test]
+fn radiosity_bad_input() {
+    let out = tmp("never.json");
+    let cases: [(&[&str], &[&str]); 5] = [
+        // Non-diffuse materials: the shapes are named.
+        (
+            &[
+                "run",
+                "scenes/analytic/mirror.json",
+                "--sensors",
+                "sensors/analytic/mirror.json",
+            ],
+            &[
+                "mirror.json",
+                "shapes[].material",
+                "not diffuse",
+                "\"mirror\"",
+            ],
+        ),
+        // A camera, probes or a meter inside a sphere (glass sphere: its
+        // material is named first).
+        (
+            &[
+                "run",
+                "scenes/analytic/glass_sphere.json",
+                "--sensors",
+                "sensors/analytic/glass_sphere.json",
+            ],
+            &["glass_sphere.json", "dielectric"],
+        ),
+        (
+            &[
+                "run",
+                "scenes/default.json",
+                "--sensors",
+                "sensors/default.json",
+                "--max-element",
+                "0",
+            ],
+            &["--max-element", "positive"],
+        ),
+        // Too fine a mesh: refused before any memory is spent.
+        (
+            &[
+                "run",
+                "scenes/default.json",
+                "--sensors",
+                "sensors/default.json",
+                "--max-element",
+                "0.001",
+            ],
+            &["--max-element", "GB", "larger --max-element"],
+        ),
+        (
+            &[
+                "viewfactors",
+                "scenes/default.json",
+                "--sensors",
+                "sensors/analytic/disk_probe.json",
+            ],
+            &["disk_probe.json"],
+        ),
+    ];
+    for (args, want) in cases {
+        let mut a: Vec<&str> = args.to_vec();
+        if a[0] == "run" {
+            a.extend([
+                "--estimator",
+                "radiosity",
+                "-o",
+                out.to_str().expect("utf-8"),
+            ]);
+        }
+        let o = radsense(&a);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for w in want {
+            assert!(err.contains(w), "{a:?}: missing {w:?} in {err}");
+        }
+        assert!(!out.exists());
+    }
+    // A probe inside a diffuse sphere: the sensor file and field are named.
+    let scene = r#"{ "materials": { "m": { "type": "diffuse", "reflectance": 0.5 } },
+        "shapes": [ { "name": "ball", "type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m" } ],
+        "lights": [ { "type": "point", "position": [0, 0, 3], "intensity": 1 } ] }"#;
+    let sensors = r#"{ "sensors": [ { "name": "p", "type": "fluence_probe", "points": [ { "position": [0, 0, 0] } ] } ] }"#;
+    let s = with_sensors(scene, sensors);
+    let e = radiosity::run(&s, &P, &Options::default()).expect_err("inside");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("sensors") && msg.contains("sensors[0]") && msg.contains("inside of a sphere"),
+        "{msg}"
+    );
+    // The dense solver refuses a system beyond the memory limit and names
+    // the iterative option.
+    let room = load_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.json"),
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("sensors/default.json"),
+    )
+    .expect("room");
+    let o = Options {
+        method: radiosity::Method::Dense,
+        memory_limit: 5_000_000,
+        ..Options::default()
+    };
+    let msg = radiosity::run(&room, &P, &o)
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        msg.contains("--solver iterative") && msg.contains("GB"),
+        "{msg}"
+    );
+}
