@@ -28,9 +28,6 @@ impl Strategies {
     /// Whether strategy (s, t) belongs to the subset.
     #[inline]
     pub fn allows(self, s: usize, t: usize) -> bool {
-        if s == 1 && t == 1 && no_direct_light_tracing() {
-            return false;
-        }
         match self {
             Strategies::Bdpt => true,
             Strategies::Path => s <= 1,
@@ -46,17 +43,6 @@ impl Strategies {
             Strategies::Light => "light",
         }
     }
-}
-
-/// EXPERIMENT (issue 14, branch `mitsuba` only, not for main):
-/// RADSENSE_NO_11=1 drops strategy (1, 1) (for a pinhole camera: light
-/// tracing of the emitters seen directly), so that (0, 2) carries the
-/// directly seen emitters alone, as in a path tracer. Valid for camera
-/// groups without `lens_in_scene` only: (2, 0) is then impossible, so the
-/// stored MIS sums hold no term of (1, 1) beyond the one this removes.
-fn no_direct_light_tracing() -> bool {
-    static C: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *C.get_or_init(|| std::env::var("RADSENSE_NO_11").is_ok_and(|v| v == "1"))
 }
 
 /// MIS heuristic (Veach 1997 §9.2).

@@ -10,38 +10,6 @@ use crate::geometry::Ray;
 use crate::math::sampler::{Sampler, Side};
 use crate::scene::Scene;
 use glam::DVec3;
-use std::sync::OnceLock;
-
-/// EXPERIMENT (issue 14, branch `mitsuba` only, not for main): Russian
-/// roulette variants chosen by environment variables, read once.
-/// RADSENSE_RR_START=k: no roulette at vertices 1..k-1 (default 1: from the
-/// first bounce, the shipped rule); RADSENSE_RR_START_LIGHT: the same for
-/// light subpaths (default: RADSENSE_RR_START); RADSENSE_RR_MODE=albedo
-/// (survival min(cap, f cos/p), the shipped rule) or throughput (survival
-/// min(cap, β/β₀ · f cos/p), Mitsuba's rule without η²); RADSENSE_RR_CAP
-/// (default 1; Mitsuba uses 0.95).
-struct RrConfig {
-    start_eye: usize,
-    start_light: usize,
-    throughput: bool,
-    cap: f64,
-}
-
-fn rr_config() -> &'static RrConfig {
-    static C: OnceLock<RrConfig> = OnceLock::new();
-    C.get_or_init(|| {
-        let get = |k: &str| std::env::var(k).ok();
-        let start_eye = get("RADSENSE_RR_START").and_then(|v| v.parse().ok()).unwrap_or(1);
-        RrConfig {
-            start_eye,
-            start_light: get("RADSENSE_RR_START_LIGHT")
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(start_eye),
-            throughput: get("RADSENSE_RR_MODE").as_deref() == Some("throughput"),
-            cap: get("RADSENSE_RR_CAP").and_then(|v| v.parse().ok()).unwrap_or(1.0),
-        }
-    })
-}
 
 /// Hard cap on subpath length: reached only by scenes that never absorb
 /// (reflectance 1 in a closed room); such paths are counted as truncated.
@@ -90,12 +58,6 @@ pub fn walk(
         Side::Light => TransportMode::Importance,
     };
     let limit = max_vertices.min(SAFETY_MAX_VERTICES);
-    let rr = rr_config();
-    let rr_start = match side {
-        Side::Eye => rr.start_eye,
-        Side::Light => rr.start_light,
-    };
-    let beta0 = start.beta;
     while path.len() < limit {
         counters.rays += 1;
         let Some(hit) = scene.geometry.intersect(&ray, from) else {
@@ -182,13 +144,7 @@ pub fn walk(
         // Russian roulette on the per-bounce weight: survival min(1, r)
         // keeps the throughput bounded, so variance stays finite even at
         // albedo 0.99 (DESIGN.md, "Error estimates").
-        let q = if k < rr_start {
-            1.0
-        } else if rr.throughput {
-            (beta / beta0 * r).min(rr.cap)
-        } else {
-            r.min(rr.cap)
-        };
+        let q = r.min(1.0);
         if q < 1.0 && sampler.roulette(side, k) >= q {
             return;
         }
