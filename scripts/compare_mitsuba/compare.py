@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import hashlib
 import json
 import math
 import os
@@ -32,6 +33,7 @@ import shlex
 import struct
 import subprocess
 import sys
+import resource
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -194,7 +196,7 @@ def shape_dict(shape: dict, materials: dict, cache: Path) -> dict:
     elif kind == "sphere":
         d = {"type": "sphere", "center": [float(x) for x in shape["center"]], "radius": float(shape["radius"])}
     elif kind == "triangles":
-        ply = cache / f"mesh_{abs(hash(json.dumps(shape, sort_keys=True))):x}.ply"
+        ply = cache / f"mesh_{hashlib.sha1(json.dumps(shape, sort_keys=True).encode()).hexdigest()[:16]}.ply"
         write_ply(ply, shape["positions"], shape["indices"])
         # Mitsuba's face normal is (p1 − p0) × (p2 − p0), like radsense's.
         d = {"type": "ply", "filename": str(ply), "face_normals": True}
@@ -261,6 +263,7 @@ class Image:
     time_s: float
     wall_s: float
     extra: dict = field(default_factory=dict)
+    cpu_s: float = math.nan  # CPU time of the renderer (all threads)
 
 
 def luminance(a: np.ndarray) -> np.ndarray:
@@ -268,11 +271,16 @@ def luminance(a: np.ndarray) -> np.ndarray:
     return a[..., 0] if a.shape[-1] == 1 else a.mean(axis=-1)  # grey scenes: R = G = B
 
 
+def cpu_time(who=resource.RUSAGE_SELF) -> float:
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
 def mitsuba_render(scene, spp: int, seed: int) -> np.ndarray:
     return luminance(np.array(mi.render(scene, spp=spp, seed=seed)))
 
 
-def mitsuba_batches(scene, spp: int, batches: int, seed0: int) -> Image:
+def mitsuba_batches(scene, spp: int, batches: int, seed0: int, progress: bool = False) -> Image:
     """`batches` independent renders of `spp` each: the mean image and the
     per-pixel standard error of the mean from the batch spread."""
     t0 = time.perf_counter()
@@ -281,16 +289,20 @@ def mitsuba_batches(scene, spp: int, batches: int, seed0: int) -> Image:
         x = mitsuba_render(scene, spp, seed0 + b)
         s = s + x
         s2 = s2 + x * x
+        if progress and (b + 1) % 16 == 0:
+            el = time.perf_counter() - t0
+            print(f"  {b + 1}/{batches} batches, {el:.0f} s, about {el * (batches - b - 1) / (b + 1):.0f} s left", flush=True)
     t = time.perf_counter() - t0
     mean = s / batches
     var = np.maximum(s2 / batches - mean * mean, 0) * batches / max(batches - 1, 1)
     return Image(mean, np.sqrt(var / batches), spp * batches, t, t)
 
 
-def mitsuba_equal_time(scene, seconds: float, chunk_spp: int, seed0: int) -> Image:
+def mitsuba_equal_time(scene, seconds: float, chunk_spp: int, seed0: int, chunks: int | None = None) -> Image:
     """Chunks of `chunk_spp` until the next one would overrun `seconds`
-    (radsense's --time rule); at least two chunks."""
+    (radsense's --time rule), at least two; or exactly `chunks` chunks."""
     t0 = time.perf_counter()
+    c0 = cpu_time()
     s = s2 = 0.0
     n = 0
     while True:
@@ -299,11 +311,11 @@ def mitsuba_equal_time(scene, seconds: float, chunk_spp: int, seed0: int) -> Ima
         s2 = s2 + x * x
         n += 1
         el = time.perf_counter() - t0
-        if n >= 2 and el + el / n > seconds:
+        if (n >= chunks) if chunks else (n >= 2 and el + el / n > seconds):
             break
     mean = s / n
     var = np.maximum(s2 / n - mean * mean, 0) * n / (n - 1)
-    return Image(mean, np.sqrt(var / n), chunk_spp * n, el, el)
+    return Image(mean, np.sqrt(var / n), chunk_spp * n, el, el, cpu_s=cpu_time() - c0)
 
 
 def radsense_binary(path: str | None) -> Path:
@@ -332,8 +344,10 @@ def radsense_run(
     e = dict(os.environ)
     e.update(env or {})
     t0 = time.perf_counter()
+    c0 = cpu_time(resource.RUSAGE_CHILDREN)
     r = subprocess.run(cmd, env=e, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    cpu = cpu_time(resource.RUSAGE_CHILDREN) - c0
     if r.returncode != 0:
         raise SystemExit(f"radsense failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
     out = load_json(out_path)
@@ -347,7 +361,7 @@ def radsense_run(
             sig[m["bin"]] = m["std_error"]
             spp = m["samples"]
     extra = {k: out[k] for k in ("paths", "rays", "truncated_paths", "nonfinite_samples")}
-    return Image(val.reshape(h, w), sig.reshape(h, w), spp, out["time_s"], wall, extra)
+    return Image(val.reshape(h, w), sig.reshape(h, w), spp, out["time_s"], wall, extra, cpu_s=cpu)
 
 
 def save_png(path: Path, images: list[np.ndarray], scale: int = 2) -> None:
@@ -391,6 +405,7 @@ def image_error(x: Image, ref: Image) -> dict:
         "rel_rmse": rel_rmse,
         "pixel_rel_error": prel,
         "efficiency": 1.0 / (rel_rmse**2 * x.time_s) if rel_rmse > 0 else math.inf,
+        "cpu_efficiency": 1.0 / (rel_rmse**2 * x.cpu_s) if rel_rmse > 0 else math.inf,
         "pixel_efficiency": 1.0 / (prel**2 * x.time_s) if prel > 0 else math.inf,
         "rel_var_per_sample": rel_rmse**2 * x.spp,
         "bias_rel": x.value.mean() / r.mean() - 1,
@@ -555,7 +570,7 @@ def reference_image(a, scene: dict, cam: dict, cache: Path, variant: str) -> Ima
     print(f"rendering the reference ({a.reference_spp} spp, {variant}) into {f} ...", flush=True)
     ms = mi.load_dict(mitsuba_scene_dict(scene, cam, cache, path_integrator()))
     batch = min(256, a.reference_spp)
-    img = mitsuba_batches(ms, batch, a.reference_spp // batch, 1_000_000)
+    img = mitsuba_batches(ms, batch, a.reference_spp // batch, 1_000_000, progress=True)
     np.savez(f, value=img.value, sigma=img.sigma, spp=img.spp, time_s=img.time_s)
     print(f"reference: {img.spp} spp in {img.time_s:.0f} s", flush=True)
     return img
@@ -620,7 +635,8 @@ def cmd_compare(a) -> int:
             mitsuba_render(ms, a.chunk_spp, 0)  # JIT compilation outside the timing
             scenes[c.label] = ms
     print(
-        f"# {Path(a.scene).name} {w}x{h}, {a.threads} threads, {a.time} s each, {a.repeats} rounds interleaved; "
+        f"# {Path(a.scene).name} {w}x{h}, {a.threads} threads, "
+        f"{f'{a.spp} spp' if a.spp else f'{a.time} s'} each, {a.repeats} rounds interleaved; "
         f"Mitsuba {mi.__version__} {variant}; reference {ref.spp} spp "
         f"(own relative σ {math.sqrt((ref.sigma**2).mean()) / ref.value.mean():.2e})",
         flush=True,
@@ -633,9 +649,11 @@ def cmd_compare(a) -> int:
                 seed += 1
                 load = os.getloadavg()[0]
                 if c.kind == "mitsuba":
-                    img = mitsuba_equal_time(scenes[c.label], a.time, a.chunk_spp, seed * 10_000)
+                    chunks = max(a.spp // a.chunk_spp, 2) if a.spp else None
+                    img = mitsuba_equal_time(scenes[c.label], a.time, a.chunk_spp, seed * 10_000, chunks)
                 else:
-                    args = ["--time", str(a.time), "--threads", str(a.threads), "--seed", str(seed), *c.args]
+                    stop = ["--spp", str(a.spp)] if a.spp else ["--time", str(a.time)]
+                    args = [*stop, "--threads", str(a.threads), "--seed", str(seed), *c.args]
                     img = radsense_run(binary, scene, cam, Path(td), args, c.env)
                 e = image_error(img, ref)
                 sps = img.spp * w * h / img.time_s
@@ -644,6 +662,7 @@ def cmd_compare(a) -> int:
                     f"round {rep + 1} {c.label:28} {img.spp:6d} spp in {img.time_s:6.2f} s (wall {img.wall_s:6.2f}): "
                     f"{sps:.3e} samples/s, rel RMSE {e['rel_rmse']:.3e} (own σ {e['own_rel_sigma']:.3e}), "
                     f"rel var/sample {e['rel_var_per_sample']:.3f}, efficiency {e['efficiency']:.3e} /s, "
+                f"CPU {img.cpu_s:.1f} s ({img.spp * w * h / img.cpu_s:.2e} samples per CPU-s), "
                     f"pixel rel err {e['pixel_rel_error']:.3e}, bias {e['bias_rel']:+.1e} ({e['bias_z']:+.1f}σ), "
                     f"load {load:.1f}",
                     flush=True,
@@ -651,6 +670,7 @@ def cmd_compare(a) -> int:
     base = rows[contenders[0].label]
     base_eff = np.median([r[1]["efficiency"] for r in base])
     base_peff = np.median([r[1]["pixel_efficiency"] for r in base])
+    base_ceff = np.median([r[1]["cpu_efficiency"] for r in base])
     base_sps = np.median([r[0] for r in base])
 
     def med(v):
@@ -661,9 +681,10 @@ def cmd_compare(a) -> int:
     print(f"medians (ranges) of {a.repeats} rounds; efficiency = 1/(rel MSE · t), relative to {contenders[0].label}")
     print(
         "| renderer | samples/s | relative RMSE | rel. variance per sample | time per sample [ns] | efficiency vs "
-        f"{contenders[0].label} | per-pixel rel. error | its efficiency ratio |"
+        f"{contenders[0].label} | per-pixel rel. error | its efficiency ratio | samples per CPU-s | efficiency per CPU-s vs "
+        f"{contenders[0].label} |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for c in contenders:
         rs = rows[c.label]
         sps = [r[0] for r in rs]
@@ -671,7 +692,8 @@ def cmd_compare(a) -> int:
             f"| {c.label} | {med(sps)} | {med([100 * r[1]['rel_rmse'] for r in rs])} % | "
             f"{med([r[1]['rel_var_per_sample'] for r in rs])} | {med([1e9 / s for s in sps])} | "
             f"**{med([r[1]['efficiency'] / base_eff for r in rs])}** | {med([100 * r[1]['pixel_rel_error'] for r in rs])} % | "
-            f"{med([r[1]['pixel_efficiency'] / base_peff for r in rs])} |"
+            f"{med([r[1]['pixel_efficiency'] / base_peff for r in rs])} | "
+            f"{med([r[2].spp * w * h / r[2].cpu_s for r in rs])} | {med([r[1]['cpu_efficiency'] / base_ceff for r in rs])} |"
         )
     loads = [r[3] for rs in rows.values() for r in rs]
     print(f"\nload average (1 min) at the starts: {min(loads):.1f}–{max(loads):.1f}; "
@@ -681,7 +703,7 @@ def cmd_compare(a) -> int:
             json.dumps(
                 {
                     label: [
-                        {"samples_per_s": s, "load": ld, "spp": img.spp, "time_s": img.time_s, **e}
+                        {"samples_per_s": s, "load": ld, "spp": img.spp, "time_s": img.time_s, "cpu_s": img.cpu_s, **e}
                         for s, e, img, ld in rs
                     ]
                     for label, rs in rows.items()
@@ -720,6 +742,12 @@ def main(argv=None) -> int:
     sq = sub.add_parser("compare", help="interleaved equal-time runs against the reference")
     common(sq)
     sq.add_argument("--time", type=float, default=10.0, help="time budget per run [s]")
+    sq.add_argument(
+        "--spp",
+        type=int,
+        help="instead of --time: a fixed number of samples per pixel for every contender (variance per sample "
+        "and time per sample at equal spp; on a loaded machine compare the CPU-time columns)",
+    )
     sq.add_argument("--repeats", type=int, default=3, help="rounds of all contenders, interleaved")
     sq.add_argument("--chunk-spp", type=int, default=64, help="spp per Mitsuba render call")
     sq.add_argument(
