@@ -714,6 +714,78 @@ def cmd_compare(a) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------
+# pbrt-v3 (for rs_pbrt's throughput only)
+
+
+def pbrt_v3_scene(scene: dict, cam: dict, spp: int, max_depth: int, sampler: str = "random") -> str:
+    """The scene in pbrt-v3's format: every shape a trianglemesh (disks as
+    64-gons), spheres as spheres; pbrt's triangle normal (p0 − p2) × (p1 − p2)
+    is radsense's front. pbrt is left-handed: `Scale -1 1 1` before LookAt
+    keeps image-right = forward × up. pbrt's fov is along the shorter axis."""
+    w, h = cam["resolution"]
+    pos, fwd, _, up = camera_frame(cam)
+    tx = math.tan(math.radians(cam["fov_deg"]) / 2)
+    fov = cam["fov_deg"] if w <= h else math.degrees(2 * math.atan(tx * h / w))
+    f = lambda v: " ".join(f"{x:.9g}" for x in v)  # noqa: E731
+    out = [
+        "Scale -1 1 1",
+        f"LookAt {f(pos)}  {f(pos + fwd)}  {f(up)}",
+        f'Camera "perspective" "float fov" [ {fov:.9g} ]',
+        f'Sampler "{sampler}" "integer pixelsamples" [ {spp} ]',
+        f'Integrator "bdpt" "integer maxdepth" [ {max_depth} ]',
+        f'Film "image" "integer xresolution" [ {w} ] "integer yresolution" [ {h} ] "string filename" "pbrt.exr"',
+        'PixelFilter "box"',
+        "WorldBegin",
+    ]
+    for sh in scene["shapes"]:
+        mat = scene["materials"][sh["material"]]
+        if mat["type"] != "diffuse":
+            raise SystemExit("pbrt export: diffuse materials only")
+        out.append("AttributeBegin")
+        em = sh.get("emission", {}).get("radiance", 0)
+        if em > 0:
+            two = "true" if sh.get("two_sided") else "false"
+            out.append(f'AreaLightSource "diffuse" "rgb L" [ {em} {em} {em} ] "bool twosided" [ "{two}" ]')
+        rho = mat["reflectance"]
+        out.append(f'Material "matte" "rgb Kd" [ {rho} {rho} {rho} ] "float sigma" [ 0 ]')
+        kind = sh["type"]
+        if kind == "sphere":
+            out.append(f"Translate {f(sh['center'])}")
+            out.append(f'Shape "sphere" "float radius" [ {sh["radius"]} ]')
+        else:
+            if kind == "rectangle":
+                c, u, v = (np.asarray(sh[k], float) for k in ("center", "u", "v"))
+                pts = [c - u - v, c + u - v, c + u + v, c - u + v]
+                idx = [[0, 1, 2], [0, 2, 3]]
+            elif kind == "disk":
+                n = normalize(sh["normal"])
+                t, b = orthonormal_basis(n)
+                c, r = np.asarray(sh["center"], float), float(sh["radius"])
+                pts = [c] + [c + r * (math.cos(a) * t + math.sin(a) * b) for a in np.linspace(0, 2 * math.pi, 65)[:-1]]
+                idx = [[0, 1 + i, 1 + (i + 1) % 64] for i in range(64)]
+            elif kind == "triangles":
+                pts, idx = sh["positions"], sh["indices"]
+            else:
+                raise SystemExit(f"pbrt export: shape {kind} not converted")
+            P = " ".join(f(p) for p in pts)
+            I = " ".join(str(i) for t in idx for i in t)
+            out.append(f'Shape "trianglemesh" "integer indices" [ {I} ] "point P" [ {P} ]')
+        out.append("AttributeEnd")
+    out.append("WorldEnd")
+    return "\n".join(out) + "\n"
+
+
+def cmd_pbrt(a) -> int:
+    scene = load_json(Path(a.scene))
+    cam = find_camera(load_json(Path(a.sensors)), a.camera)
+    if a.resolution:
+        cam["resolution"] = [a.resolution, a.resolution]
+    Path(a.output).write_text(pbrt_v3_scene(scene, cam, a.spp, a.max_depth, a.sampler))
+    print(f"wrote {a.output}")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -764,6 +836,17 @@ def main(argv=None) -> int:
     )
     sq.add_argument("--json", help="also write every run's numbers to this file")
     sq.set_defaults(fn=cmd_compare)
+
+    sp = sub.add_parser("pbrt", help="write the scene in pbrt-v3 format (for rs_pbrt's BDPT throughput)")
+    sp.add_argument("--scene", default=str(REPO / "scenes/cornell_closed.json"), help="radsense scene file")
+    sp.add_argument("--sensors", default=str(REPO / "sensors/cornell_closed.json"), help="radsense sensor file")
+    sp.add_argument("--camera", help="name of the thin_lens sensor (default: the first)")
+    sp.add_argument("--resolution", type=int, help="override the camera's resolution (square)")
+    sp.add_argument("--spp", type=int, default=64, help="pixel samples")
+    sp.add_argument("--max-depth", type=int, default=5, help="BDPT maximum depth")
+    sp.add_argument("--sampler", default="random", help="pbrt sampler (random, sobol, ...)")
+    sp.add_argument("-o", "--output", default="scene.pbrt", help="output file")
+    sp.set_defaults(fn=cmd_pbrt)
 
     a = p.parse_args(argv)
     return a.fn(a)
