@@ -19,9 +19,18 @@ use crate::sensor::SensorKind;
 /// safety. Measured: 200 000 triangles peak at about 130 MB resident.
 pub const BVH_BYTES_PER_PRIM: u64 = 1024;
 
-/// Bytes per bin of one output row (`output::Row`; a test checks the
-/// size) with its share of the row vector's growth.
-pub const ROW_BYTES: u64 = 128;
+/// Bytes per bin of one output row (`output::Row`, 200 bytes; a test
+/// checks the size) with its share of the row vector's growth.
+pub const ROW_BYTES: u64 = 256;
+
+/// Bytes per bin of a group's diagnostics record (`run/diagnostics.rs`:
+/// non-zero count 8, the 8 largest samples 64, 12 strategy counts 48, 13
+/// MIS share sums 104).
+pub const RECORD_BYTES: u64 = 224;
+
+/// Bytes per bin of one thread's unit record (the same fields as
+/// [`RECORD_BYTES`] with 16-bit counts, a tag and a running total).
+pub const UNIT_RECORD_BYTES: u64 = 240;
 
 /// Bytes per pixel of a camera's image outputs (values and errors in f64,
 /// then f32 channels and the encoder's copy).
@@ -29,7 +38,11 @@ pub const IMAGE_BYTES: u64 = 40;
 
 /// The estimate for one sensor group of `bins` bins with `threads` workers.
 pub fn group_bytes(bins: u64, threads: u64, camera: bool) -> u64 {
-    let per_bin = REPLICATES as u64 * 8 + 8 * (threads + 2) + ROW_BYTES;
+    let per_bin = REPLICATES as u64 * 8
+        + 8 * (threads + 2)
+        + ROW_BYTES
+        + RECORD_BYTES
+        + UNIT_RECORD_BYTES * threads;
     let per_bin = per_bin + if camera { IMAGE_BYTES } else { 0 };
     bins.saturating_mul(per_bin)
 }

@@ -143,10 +143,11 @@ fn radiosity_run_writes_the_measurement_vector() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("sensor,bin,value,std_error,unit,samples,status,discretization_error")
+        Some("sensor,bin,value,std_error,unit,samples,status,reason,discretization_error")
     );
     let row: Vec<&str> = lines.next().expect("row").split(',').collect();
-    assert_eq!(row.len(), 8, "{row:?}");
+    assert_eq!(row.len(), 9, "{row:?}");
+    assert_eq!(row[7], "", "no reason: the row is ok");
     assert_eq!(row[3], "");
     assert_eq!(row[6], "ok");
 }

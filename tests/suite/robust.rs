@@ -520,4 +520,12 @@ fn gltf_errors_are_clean() {
 fn the_memory_estimate_covers_an_output_row() {
     let row = std::mem::size_of::<radsense::output::Row>() as u64;
     assert!(row <= radsense::run::memory::ROW_BYTES, "{row}");
+    // The diagnostics record per bin (u64 count, f64 maxima, u32 strategy
+    // counts, f64 shares) and a thread's unit record (u64 tag, f64 total,
+    // u64 count, f64 maxima, u16 counts, f64 shares).
+    use radsense::run::diagnostics::{SHARE_STRIDE, TOP, TRACKED};
+    let record = (8 + 8 * TOP + 4 * TRACKED + 8 * SHARE_STRIDE) as u64;
+    assert!(record <= radsense::run::memory::RECORD_BYTES, "{record}");
+    let unit = (8 + 8 + 8 + 8 * TOP + 2 * TRACKED + 8 * SHARE_STRIDE) as u64;
+    assert!(unit <= radsense::run::memory::UNIT_RECORD_BYTES, "{unit}");
 }

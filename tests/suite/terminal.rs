@@ -145,6 +145,12 @@ fn an_unreachable_relative_target_is_said_once() {
         "-o",
         dir.join("c.json").to_str().expect("utf-8"),
     ]);
-    assert!(err.is_empty(), "{err}");
+    // Quiet: no note; what stays is the warning that error bars cannot
+    // be trusted (it is said in every output, docs/formats.md).
+    assert!(
+        err.lines().all(|l| l.starts_with("radsense: warning:")),
+        "{err}"
+    );
+    assert!(!err.contains("looks unreachable"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

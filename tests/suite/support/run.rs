@@ -96,18 +96,18 @@ pub fn clean_outcome(o: &Output, files: &[&str]) -> Result<(), String> {
         Some(0) => {
             let out = text(&o.stdout);
             let mut lines = out.lines();
-            if lines.next() != Some("sensor,bin,value,std_error,unit,samples,status") {
+            if lines.next() != Some("sensor,bin,value,std_error,unit,samples,status,reason") {
                 return Err(format!("exit 0 without the CSV header:\n{out}"));
             }
             let mut rows = 0;
             for line in lines {
                 rows += 1;
-                let f: Vec<&str> = line.rsplitn(6, ',').collect();
-                // rsplitn: status, samples, unit, std_error, value, sensor+bin
-                if f.len() < 6 {
-                    return Err(format!("short row {line:?}"));
+                let f = csv_fields(line);
+                // sensor, bin, value, std_error, unit, samples, status, reason
+                if f.len() != 8 {
+                    return Err(format!("a row of {} fields {line:?}", f.len()));
                 }
-                let (status, sigma, value) = (f[0], f[3], f[4]);
+                let (status, sigma, value) = (f[6].as_str(), f[3].as_str(), f[2].as_str());
                 for x in [value, sigma] {
                     if x.is_empty() {
                         if status == "ok" {
@@ -143,4 +143,23 @@ pub fn clean_outcome(o: &Output, files: &[&str]) -> Result<(), String> {
             "exit {other:?} (a panic is 101, an abort 134):\n{err}"
         )),
     }
+}
+
+/// The fields of one CSV line (RFC 4180 quoting: `"a,b"` and `""`).
+pub fn csv_fields(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
 }
