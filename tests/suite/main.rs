@@ -36,5 +36,6 @@ mod radiosity_cli;
 mod robust;
 mod robustness;
 mod sensor_errors;
+mod stopping;
 mod terminal;
 mod tradeoff;
