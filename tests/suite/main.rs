@@ -37,5 +37,6 @@ mod robust;
 mod robustness;
 mod sensor_errors;
 mod stopping;
+mod sweeps;
 mod terminal;
 mod tradeoff;
