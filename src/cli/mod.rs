@@ -64,6 +64,43 @@ pub(super) enum FormatArg {
     Table,
 }
 
+/// Write the measurement vector: to `output` in `format` (JSON by
+/// default) through an atomic write, then `summary` on standard output
+/// unless `quiet` (the table would repeat the file); without `output`, to
+/// standard output in `format` (the table by default), unless `quiet`
+/// without a `--format`.
+pub(super) fn write_measurements(
+    output: Option<&std::path::Path>,
+    format: Option<FormatArg>,
+    quiet: bool,
+    render: &dyn Fn(FormatArg, &mut dyn std::io::Write) -> std::io::Result<()>,
+    summary: &dyn Fn(&std::path::Path) -> String,
+) -> Result<(), Failure> {
+    match output {
+        Some(path) => {
+            let format = format.unwrap_or(FormatArg::Json);
+            crate::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(
+                |e| Failure {
+                    code: 1,
+                    message: format!("{}: cannot write output: {e}", path.display()),
+                },
+            )?;
+            if !quiet {
+                let mut out = Stdout::new();
+                out.line(&summary(path));
+                out.finish()?;
+            }
+        }
+        None if !quiet || format.is_some() => {
+            let mut out = Stdout::new();
+            out.write(|w| render(format.unwrap_or(FormatArg::Table), w));
+            out.finish()?;
+        }
+        None => {}
+    }
+    Ok(())
+}
+
 /// A failure with its exit code.
 #[derive(Debug)]
 pub struct Failure {

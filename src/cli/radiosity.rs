@@ -3,7 +3,7 @@
 //! with a discretisation error in place of a standard error
 //! (docs/radiosity.md).
 
-use super::{pool, usage, Failure, FormatArg, Stdout};
+use super::{pool, usage, write_measurements, Failure, FormatArg};
 use crate::output;
 use crate::radiosity::{self, report, Method, Options, Problem};
 use crate::scene::Scene;
@@ -79,33 +79,12 @@ pub(super) fn run(a: &Request) -> Result<(), Failure> {
             FormatArg::Table => report::write_table(w, sn, nn, &o),
         }
     };
-    let print = |f: FormatArg| -> Result<(), Failure> {
-        let mut out = Stdout::new();
-        out.write(|w| render(f, w));
-        out.finish()
-    };
-    match a.output {
-        Some(path) => {
-            let format = a.format.unwrap_or(FormatArg::Json);
-            output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
-                Failure {
-                    code: 1,
-                    message: format!("{}: cannot write output: {e}", path.display()),
-                }
-            })?;
-            if !a.quiet {
-                let mut out = Stdout::new();
-                out.line(&format!(
-                    "radsense: {} radiosity measurements of {} written to {}",
-                    rows.len(),
-                    sn,
-                    path.display()
-                ));
-                out.finish()?;
-            }
-        }
-        None if !a.quiet || a.format.is_some() => print(a.format.unwrap_or(FormatArg::Table))?,
-        None => {}
-    }
-    Ok(())
+    write_measurements(a.output, a.format, a.quiet, &render, &|path| {
+        format!(
+            "radsense: {} radiosity measurements of {} written to {}",
+            rows.len(),
+            sn,
+            path.display()
+        )
+    })
 }

@@ -3,7 +3,7 @@
 
 use super::views::{summary, ViewArgs};
 use super::{
-    bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, FormatArg, Stdout,
+    bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, FormatArg,
 };
 use crate::estimator::{Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
@@ -259,33 +259,11 @@ fn write_outputs(
             FormatArg::Table => output::write_table(w, &src, settings, result, &rows),
         }
     };
-    let print = |f: FormatArg| -> Result<(), Failure> {
-        let mut out = Stdout::new();
-        out.write(|w| render(f, w));
-        out.finish()
-    };
-    match &a.output {
-        Some(path) => {
-            let format = a.format.unwrap_or(FormatArg::Json);
-            output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
-                Failure {
-                    code: 1,
-                    message: format!("{}: cannot write output: {e}", path.display()),
-                }
-            })?;
-            // The table would repeat the file (19 200 lines for a camera).
-            if !a.quiet {
-                let mut out = Stdout::new();
-                out.line(&summary(path, settings, result, &rows));
-                out.finish()?;
-            }
-        }
-        None => {
-            if !a.quiet || a.format.is_some() {
-                print(a.format.unwrap_or(FormatArg::Table))?;
-            }
-        }
-    }
+    // With -o the table would repeat the file (19 200 lines for a camera):
+    // a summary line instead.
+    super::write_measurements(a.output.as_deref(), a.format, a.quiet, &render, &|path| {
+        summary(path, settings, result, &rows)
+    })?;
     // Camera images, relative to their sensor file (docs/cameras.md).
     let base = a.sensors.as_deref().and_then(Path::parent);
     let dest = a.views.images(base.unwrap_or(Path::new("")));

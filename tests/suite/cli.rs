@@ -1,17 +1,9 @@
 //! The command line as a user meets it: the default run, output files and
 //! formats, and clear errors with exit code 2 for bad input.
 
-use crate::support::run::csv_fields;
+use crate::support::run::{csv_fields, radsense, text};
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn radsense(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
+use std::process::Command;
 
 /// A fresh directory per call: tests run in parallel.
 fn tmp(name: &str) -> PathBuf {
@@ -20,10 +12,6 @@ fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("radsense-cli-{}-{k}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("tmp dir");
     dir.join(name)
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
 }
 
 #[test]

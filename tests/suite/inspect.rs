@@ -5,20 +5,8 @@
 
 use crate::support::gltf_builder::cornell;
 use crate::support::gltf_files::scene_with;
+use crate::support::run::{radsense, text};
 use std::f64::consts::PI;
-use std::process::{Command, Output};
-
-fn radsense(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
 
 fn json(args: &[&str]) -> serde_json::Value {
     let o = radsense(args);

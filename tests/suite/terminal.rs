@@ -4,29 +4,12 @@
 //! the run, when a `--rel-error` target looks unreachable because a value
 //! is consistent with zero.
 
+use crate::support::run::{radsense, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn radsense(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
 
 /// A fresh directory per call: tests run in parallel.
 fn tmp() -> PathBuf {
-    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("radsense-term-{}-{k}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("tmp dir");
-    dir
+    crate::support::run::fresh_dir("term")
 }
 
 /// With `-o` the terminal gets one line, not the table: the file, the

@@ -24,6 +24,11 @@ pub fn command(args: &[&str]) -> Command {
     c
 }
 
+/// Runs the binary with `args` in the repository root and waits.
+pub fn radsense(args: &[&str]) -> Output {
+    command(args).output().expect("runs")
+}
+
 /// Runs `args`, killed after `limit`; `None` if it had to be killed.
 pub fn run_limited(args: &[&str], limit: Duration) -> Option<(Output, Duration)> {
     let start = Instant::now();
