@@ -286,6 +286,9 @@ fn write_outputs(
     Ok(())
 }
 
+/// The note `--estimator auto` adds when every surface is diffuse.
+pub(super) const RADIOSITY_APPLIES: &str = "--estimator auto: every surface is diffuse, so --estimator radiosity also applies: deterministic values with a discretisation error instead of a standard error, often in a fraction of the time (docs/radiosity.md); auto chose among bdpt, path and light";
+
 pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let settings = settings(&a)?;
     let mut loaded = load(&a)?;
@@ -332,9 +335,21 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     crate::run::interrupt::install();
     let show_progress = !a.quiet && std::io::stderr().is_terminal();
     let auto = matches!(a.estimator, EstimatorArg::Auto);
-    let result = pool.install(|| {
+    let mut result = pool.install(|| {
         progress::run_with_progress(&mut loaded.scene, &settings, show_progress, a.quiet, auto)
     });
+    if auto {
+        // Auto chooses among the Monte Carlo estimators, whose error bars
+        // are standard errors; radiosity's error is of another kind, so it
+        // is named, not chosen (docs/radiosity.md).
+        let problem = crate::radiosity::Problem {
+            scene_file: &loaded.scene_name,
+            sensors_file: &loaded.sensors_name,
+        };
+        if crate::radiosity::applies(&loaded.scene, &problem).is_ok() {
+            result.partial_reach.push(RADIOSITY_APPLIES.to_string());
+        }
+    }
     let previews = previews.as_deref().map(|t| (t, &look));
     write_outputs(&a, &loaded, &settings, &result, previews)
 }

@@ -170,6 +170,15 @@ pub fn default_max_element(scene: &Scene) -> f64 {
     2.0 * scene.lights.radius / 1.001 / 8.0
 }
 
+/// Whether `--estimator radiosity` can solve the scene: every surface
+/// diffuse and every sensor answerable (the checks [`run`] makes before
+/// meshing).
+pub fn applies(scene: &Scene, p: &Problem) -> Result<(), Error> {
+    mesh::reflectances(scene, p)?;
+    check_sensors(scene, p)?;
+    Ok(())
+}
+
 /// Solve the scene and answer every sensor.
 pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
     let t0 = std::time::Instant::now();

@@ -118,7 +118,9 @@ pub struct RunResult {
     pub paths: u64,
     /// Wall time [s].
     pub time_s: f64,
-    /// Light the estimator provably cannot sample in this scene (notes).
+    /// Notes for the output: light the estimator provably cannot sample in
+    /// this scene, and what the command line adds (`--estimator auto` names
+    /// radiosity where it applies).
     pub partial_reach: Vec<String>,
     /// Under `--estimator auto`: the estimator chosen for each group
     /// ([`auto`]); empty otherwise.

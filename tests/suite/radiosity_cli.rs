@@ -268,3 +268,44 @@ fn radiosity_bad_input() {
         "{msg}"
     );
 }
+
+/// `--estimator auto` names radiosity where every surface is diffuse (the
+/// parallel squares) and not where one is not (the glass slab).
+#[test]
+fn auto_names_radiosity_where_it_applies() {
+    let notes = |scene: &str, sensors: &str| -> Vec<String> {
+        let o = crate::support::run::radsense(&[
+            "run",
+            scene,
+            "--sensors",
+            sensors,
+            "--estimator",
+            "auto",
+            "--spp",
+            "256",
+            "--format",
+            "json",
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        v["notes"]
+            .as_array()
+            .expect("notes")
+            .iter()
+            .map(|n| n.as_str().expect("text").to_string())
+            .collect()
+    };
+    let says = |n: &[String]| {
+        n.iter()
+            .any(|t| t.contains("--estimator radiosity also applies"))
+    };
+    assert!(says(&notes(
+        "scenes/parallel_squares.json",
+        "sensors/parallel_squares.json"
+    )));
+    assert!(!says(&notes(
+        "scenes/analytic/slab.json",
+        "sensors/analytic/slab.json"
+    )));
+}
