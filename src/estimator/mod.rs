@@ -9,11 +9,12 @@ pub mod subpath;
 pub mod vertex;
 pub mod walk;
 
-use crate::math::sampler::Sampler;
+use crate::math::sampler::{Sampler, Side};
 use crate::scene::Scene;
 use std::cell::RefCell;
 use subpath::Subpaths;
 use vertex::{Densities, Vertex};
+use walk::Reach;
 
 /// Which (s, t) strategies an estimator uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,6 +35,23 @@ impl Strategies {
             Strategies::Bdpt => true,
             Strategies::Path => s <= 1,
             Strategies::Light => t <= 1,
+        }
+    }
+
+    /// The first vertex of a `side` subpath (the endpoint is 0, the first
+    /// surface vertex 1) at which Russian roulette may end the walk
+    /// (docs/theory.md §9, "Delayed roulette"). Eye subpaths of path
+    /// tracing and of BDPT always make their first two bounces, which
+    /// carry most of a camera's variance, and light subpaths play roulette
+    /// from their first bounce: in BDPT a longer light subpath costs a
+    /// connection to every eye vertex, so the delay there costs more than
+    /// it saves (docs/performance.md, "The Russian-roulette question").
+    /// Light tracing keeps roulette from the first bounce on both sides.
+    #[inline]
+    pub fn roulette_from(self, side: Side) -> usize {
+        match (self, side) {
+            (Strategies::Bdpt | Strategies::Path, Side::Eye) => 3,
+            _ => 1,
         }
     }
 
@@ -224,7 +242,10 @@ impl Tracer<'_> {
         // Eye subpath: z₀ in this bin, then a walk in radiance mode.
         let eye_paths = Subpaths {
             scene,
-            max_vertices,
+            reach: Reach {
+                max_vertices,
+                roulette_from: est.strategies.roulette_from(Side::Eye),
+            },
         };
         eye_paths.eye(g, bin, est.may_use(0, 2), sampler, eye, counters);
 
@@ -235,10 +256,13 @@ impl Tracer<'_> {
         if est.may_use(2, 0) {
             let light_paths = Subpaths {
                 scene,
-                max_vertices: if g.intersectable_shape().is_some() {
-                    max_vertices
-                } else {
-                    max_vertices.saturating_sub(1)
+                reach: Reach {
+                    max_vertices: if g.intersectable_shape().is_some() {
+                        max_vertices
+                    } else {
+                        max_vertices.saturating_sub(1)
+                    },
+                    roulette_from: est.strategies.roulette_from(Side::Light),
                 },
             };
             light_paths.light(sampler, light, counters);

@@ -4,7 +4,7 @@
 //! sensor's and the lights' business; here they become vertices.
 
 use super::vertex::Vertex;
-use super::walk::walk;
+use super::walk::{walk, Reach};
 use super::Counters;
 use crate::endpoint::{abs_cos, FirstRay};
 use crate::light::LightUniforms;
@@ -16,8 +16,9 @@ use crate::sensor::SensorGroup;
 pub struct Subpaths<'a> {
     /// The scene.
     pub scene: &'a Scene,
-    /// Most vertices a subpath may have (endpoint included).
-    pub max_vertices: usize,
+    /// Most vertices a subpath may have (endpoint included) and where its
+    /// Russian roulette starts.
+    pub reach: Reach,
 }
 
 impl Subpaths<'_> {
@@ -56,7 +57,7 @@ impl Subpaths<'_> {
             sampler,
             Side::Eye,
             start,
-            self.max_vertices,
+            self.reach,
             eye,
             counters,
         );
@@ -85,7 +86,7 @@ impl Subpaths<'_> {
             sampler,
             Side::Light,
             start,
-            self.max_vertices,
+            self.reach,
             light,
             counters,
         );

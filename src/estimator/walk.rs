@@ -25,16 +25,28 @@ pub const SAFETY_MAX_VERTICES: usize = 1 << 16;
 /// §9, "Trapped light".
 pub const MAX_LOSSLESS_BOUNCES: u32 = 1 << 14;
 
+/// How far a walk may go: its vertex limit and the vertex from which
+/// Russian roulette may end it (docs/theory.md §9, "Delayed roulette").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reach {
+    /// Most vertices the subpath may have, endpoint included.
+    pub max_vertices: usize,
+    /// The first vertex k (the endpoint is 0, the first surface vertex 1)
+    /// whose bounce plays Russian roulette; bounces at k < `roulette_from`
+    /// always continue.
+    pub roulette_from: usize,
+}
+
 /// Extend `path` (which holds the endpoint) by a random walk: radiance
 /// mode from a sensor (`Side::Eye`), importance mode from a light. Vertices are
 /// pushed until the walk escapes, is absorbed, is ended by Russian roulette
-/// or reaches `max_vertices`.
+/// (from vertex `reach.roulette_from` on) or reaches `reach.max_vertices`.
 pub fn walk(
     scene: &Scene,
     sampler: &mut Sampler,
     side: Side,
     start: FirstRay,
-    max_vertices: usize,
+    reach: Reach,
     path: &mut Vec<Vertex>,
     counters: &mut Counters,
 ) {
@@ -50,7 +62,7 @@ pub fn walk(
         Side::Eye => TransportMode::Radiance,
         Side::Light => TransportMode::Importance,
     };
-    let limit = max_vertices.min(SAFETY_MAX_VERTICES);
+    let limit = reach.max_vertices.min(SAFETY_MAX_VERTICES);
     let mut lossless = 0u32;
     while path.len() < limit {
         counters.rays += 1;
@@ -147,10 +159,19 @@ pub fn walk(
             pdf_next = 0.0;
         }
         path[prev_index].pdf_rev = pdf_rev * v.g_rev;
-        // Russian roulette on the per-bounce weight: survival min(1, r)
-        // keeps the throughput bounded, so variance stays finite even at
-        // albedo 0.99 (docs/theory.md §9).
-        let q = r.min(1.0);
+        // Russian roulette on the per-bounce weight r (docs/theory.md §9):
+        // none before vertex `reach.roulette_from`, then survival min(1, r),
+        // which keeps the throughput bounded, so variance stays finite even
+        // at albedo 0.99. A specular transmission's r is the radiance-mode
+        // index factor (η_o/η_t)² alone (its T was the discrete choice
+        // probability), which is not a loss: it always continues, like
+        // pbrt-v3's `etaScale` (§9, "Refraction and the roulette").
+        let transmitted = bs.delta && bs.wi.dot(hit.n) * v.wo.dot(hit.n) < 0.0;
+        let q = if k < reach.roulette_from || transmitted {
+            1.0
+        } else {
+            r.min(1.0)
+        };
         if q < 1.0 && sampler.roulette(side, k) >= q {
             return;
         }

@@ -7,7 +7,7 @@ use radsense::endpoint::{EndpointPoint, FirstRay};
 use radsense::estimator::mis::reference::{weight, MisScratch};
 use radsense::estimator::mis::Connection;
 use radsense::estimator::vertex::{Densities, Kind, Role, Vertex};
-use radsense::estimator::walk::walk;
+use radsense::estimator::walk::{walk, Reach};
 use radsense::estimator::{Counters, Estimator, Heuristic, Strategies};
 use radsense::light::{Light, LightAt, LightPoint};
 use radsense::math::sampler::{Sampler, Side};
@@ -49,7 +49,10 @@ fn eye_path(scene: &Scene, seed: u64, n: usize) -> Vec<Vertex> {
             &mut sampler,
             Side::Eye,
             start,
-            n,
+            Reach {
+                max_vertices: n,
+                roulette_from: 1,
+            },
             &mut path,
             &mut Counters::default(),
         );
@@ -58,6 +61,61 @@ fn eye_path(scene: &Scene, seed: u64, n: usize) -> Vec<Vertex> {
         }
     }
     unreachable!()
+}
+
+/// The delayed roulette (docs/theory.md §9): in the closed furnace (albedo
+/// 0.5, nothing escapes, nothing is black) a walk ends only by roulette,
+/// so with roulette from vertex k every walk keeps vertices 0 … k, and
+/// with roulette from the first bounce about half end at vertex 1. The
+/// estimators' rule: eye subpaths of path tracing and BDPT from vertex 3,
+/// light subpaths from vertex 1.
+#[test]
+fn roulette_starts_where_the_strategies_say() {
+    assert_eq!(Strategies::Path.roulette_from(Side::Eye), 3);
+    assert_eq!(Strategies::Bdpt.roulette_from(Side::Eye), 3);
+    assert_eq!(Strategies::Bdpt.roulette_from(Side::Light), 1);
+    assert_eq!(Strategies::Light.roulette_from(Side::Eye), 1);
+    let scene = furnace();
+    for roulette_from in [1usize, 3, 5] {
+        let (mut shortest, mut at_min) = (usize::MAX, 0);
+        let runs = 2000;
+        for k in 0..runs {
+            let mut sampler = Sampler::new(&[77, k], None);
+            let rng = sampler.rng();
+            let g = &scene.sensors[0];
+            let p = g.sample_in_bin(0, rng.uniform2(), rng.uniform());
+            let mut path = vec![Vertex::sensor(&p, 0, false)];
+            let d = g.sample_dir(0, &p, rng.uniform2()).expect("direction");
+            let start = FirstRay {
+                origin: p.p,
+                from: p.prim,
+                dir: d.w,
+                beta: 1.0,
+                pdf_dir: d.pdf,
+                first_area_factor: None,
+            };
+            let reach = Reach {
+                max_vertices: usize::MAX,
+                roulette_from,
+            };
+            let mut counters = Counters::default();
+            walk(
+                &scene,
+                &mut sampler,
+                Side::Eye,
+                start,
+                reach,
+                &mut path,
+                &mut counters,
+            );
+            shortest = shortest.min(path.len());
+            at_min += usize::from(path.len() == roulette_from + 1);
+        }
+        assert_eq!(shortest, roulette_from + 1, "roulette from {roulette_from}");
+        // Survival 0.5 at the first roulette vertex: about half end there.
+        let f = at_min as f64 / runs as f64;
+        assert!((f - 0.5).abs() < 0.05, "roulette from {roulette_from}: {f}");
+    }
 }
 
 fn role(i: usize, n: usize) -> Role {
