@@ -9,7 +9,7 @@ pub mod subpath;
 pub mod vertex;
 pub mod walk;
 
-use crate::math::sampler::{Sampler, Side};
+use crate::math::sampler::{Sampler, SetMask, Side, ALL_SETS};
 use crate::scene::Scene;
 use std::cell::RefCell;
 use subpath::Subpaths;
@@ -104,6 +104,23 @@ impl Estimator {
         match self.only {
             Some(st) => st == (s, t),
             None => self.strategies.allows(s, t),
+        }
+    }
+
+    /// The leading sampler sets a pair of this estimator reads
+    /// (`math::sampler`: set 0 and 1 the sensor point and direction and
+    /// next-event estimation at the sensor, 2 and 3 the light subpath's
+    /// start, 3 and 4 light tracing from the first light vertex, 4 the
+    /// first eye bounce, 5 next-event estimation and roulette at the first
+    /// eye vertex, 6 the first light bounce). The others are not computed
+    /// ([`SetMask`]): path tracing traces no light subpath (sets 2, 3, 6),
+    /// light tracing no eye walk (set 5). A single strategy run alone may
+    /// trace both subpaths whatever the subset: all sets.
+    pub fn sampler_sets(&self) -> SetMask {
+        match (self.only, self.strategies) {
+            (None, Strategies::Path) => 0b011_0011,
+            (None, Strategies::Light) => 0b101_1111,
+            _ => ALL_SETS,
         }
     }
 

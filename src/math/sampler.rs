@@ -57,6 +57,16 @@ pub enum Side {
 
 const SETS: usize = 7;
 
+/// A subset of the 7 leading 4-D sets, bit i for set i: the sets a pair
+/// will read. The others are not computed (their coordinates are NaN),
+/// but their jitter word is still drawn from the pair's stream, so the
+/// numbers of the sets that are read, and of the stream after them, do not
+/// depend on the subset.
+pub type SetMask = u8;
+
+/// Every leading set.
+pub const ALL_SETS: SetMask = (1 << SETS) - 1;
+
 /// The per-lane constants of the crate's dimension scramble
 /// (`sobol_burley::sample_4d`).
 const LANE_KEYS: [u32; 4] = [0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8];
@@ -132,25 +142,31 @@ impl Qmc {
 
     /// All sets, completed with 16 bits of `rng` per coordinate (module
     /// doc), by the fastest path the processor has.
+    /// Only the sets of `sets` are computed; every set draws its jitter
+    /// word ([`SetMask`]).
     #[inline]
-    fn fill(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS]) {
+    fn fill(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS], sets: SetMask) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("sse4.1")
             && std::arch::is_x86_feature_detected!("ssse3")
         {
             // SAFETY: the processor has the features `x86::fill` needs.
-            unsafe { x86::fill(self.table, self.digits, self.keys, rng, dims) };
+            unsafe { x86::fill(self.table, self.digits, self.keys, rng, dims, sets) };
             return;
         }
-        self.fill_portable(rng, dims);
+        self.fill_portable(rng, dims, sets);
     }
 
     /// [`Qmc::fill`] with the crate's `Int4` (SSE2 on x86-64).
-    fn fill_portable(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS]) {
+    fn fill_portable(&self, rng: &mut Rng, dims: &mut [[f64; 4]; SETS], sets: SetMask) {
         for (set, d) in dims.iter_mut().enumerate() {
-            let x = self.sample_4d_bits(set);
             // 16 bits per lane, one u64 per set (module doc).
             let j = rng.next_u64();
+            if sets & (1 << set) == 0 {
+                *d = [f64::NAN; 4];
+                continue;
+            }
+            let x = self.sample_4d_bits(set);
             for (lane, (o, x)) in d.iter_mut().zip(x).enumerate() {
                 *o = to_unit(x, j >> (16 * lane));
             }
@@ -175,7 +191,7 @@ fn to_unit(x: u32, jitter: u64) -> f64 {
 /// bit-identical to [`Qmc::fill_portable`]'s (tested), only cheaper.
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{DigitTable, Rng, SETS};
+    use super::{DigitTable, Rng, SetMask, SETS};
     use core::arch::x86_64::*;
 
     #[inline]
@@ -215,12 +231,20 @@ mod x86 {
         keys: [u32; 4],
         rng: &mut Rng,
         dims: &mut [[f64; 4]; SETS],
+        sets: SetMask,
     ) {
         let d = digits as usize;
         let keys = load(&keys);
         let exponent = _mm_set1_epi64x(0x3ff0_0000_0000_0008);
         let one = _mm_set1_pd(1.0);
+        let all = sets == super::ALL_SETS;
         for (set, (t, out)) in table.iter().zip(dims.iter_mut()).enumerate() {
+            if !all && sets & (1 << set) == 0 {
+                // Not read: only its jitter word is drawn (`SetMask`).
+                rng.next_u64();
+                *out = [f64::NAN; 4];
+                continue;
+            }
             let mut x = load(&t[0][d >> 12]);
             x = _mm_xor_si128(x, load(&t[1][(d >> 8) & 15]));
             x = _mm_xor_si128(x, load(&t[2][(d >> 4) & 15]));
@@ -275,10 +299,18 @@ impl Sampler {
     /// stream's first 28 uniforms.
     #[inline]
     pub fn new(key: &[u64], qmc: Option<(u32, u32)>) -> Self {
+        Self::new_sets(key, qmc, ALL_SETS)
+    }
+
+    /// [`Sampler::new`] computing only the leading sets of `sets` (the
+    /// others read as NaN; the numbers that are read do not depend on
+    /// `sets`, [`SetMask`]).
+    #[inline]
+    pub fn new_sets(key: &[u64], qmc: Option<(u32, u32)>, sets: SetMask) -> Self {
         let mut rng = Rng::from_key(key);
         let mut dims = [[0.0; 4]; SETS];
         match qmc {
-            Some((index, scramble)) => Qmc::new(index, scramble).fill(&mut rng, &mut dims),
+            Some((index, scramble)) => Qmc::new(index, scramble).fill(&mut rng, &mut dims, sets),
             None => {
                 for o in dims.iter_mut().flatten() {
                     *o = rng.uniform();
@@ -297,8 +329,10 @@ impl Sampler {
     /// replicate, block of 2¹⁶ iterations): within a replicate the points
     /// of one bin are one scrambled sequence (stratified, module doc),
     /// replicates and bins get independent scrambles, and a new block a new
-    /// one, since the index has 16 bits.
+    /// one, since the index has 16 bits. Only the leading sets of `sets`
+    /// are computed: those the pair's estimator reads.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn for_pair(
         kind: SamplerKind,
         seed: u64,
@@ -307,6 +341,7 @@ impl Sampler {
         bin: u32,
         replicate: u64,
         k: u64,
+        sets: SetMask,
     ) -> Self {
         let key = [seed, group as u64, iteration, bin as u64];
         let qmc = (kind == SamplerKind::Sobol).then(|| {
@@ -317,7 +352,7 @@ impl Sampler {
             );
             ((k & 0xffff) as u32, scramble as u32)
         });
-        Sampler::new(&key, qmc)
+        Sampler::new_sets(&key, qmc, sets)
     }
 
     /// The pair's own stream, for everything without a fixed dimension.
@@ -328,6 +363,7 @@ impl Sampler {
 
     #[inline]
     fn set(&self, s: usize) -> [f64; 4] {
+        debug_assert!(!self.dims[s][0].is_nan(), "set {s} was not computed");
         self.dims[s]
     }
 
@@ -480,9 +516,33 @@ mod tests {
             let q = Qmc::new(index, rng.next_u64() as u32);
             let (mut a, mut b) = ([[0.0; 4]; SETS], [[0.0; 4]; SETS]);
             let key = [rng.next_u64()];
-            q.fill(&mut Rng::from_key(&key), &mut a);
-            q.fill_portable(&mut Rng::from_key(&key), &mut b);
+            q.fill(&mut Rng::from_key(&key), &mut a, ALL_SETS);
+            q.fill_portable(&mut Rng::from_key(&key), &mut b, ALL_SETS);
             assert_eq!(a, b);
+        }
+        // A subset of the sets: the same numbers in the sets computed, NaN
+        // in the others, and the same stream after them, by both paths.
+        for mask in [0b011_0011u8, 0b101_1111, 0, ALL_SETS] {
+            let index = (rng.next_u64() & 0xffff) as u32;
+            let scramble = rng.next_u64() as u32;
+            let key = [rng.next_u64()];
+            let mut all = Sampler::new(&key, Some((index, scramble)));
+            let mut some = Sampler::new_sets(&key, Some((index, scramble)), mask);
+            let q = Qmc::new(index, scramble);
+            let (mut a, mut b) = ([[0.0; 4]; SETS], [[0.0; 4]; SETS]);
+            q.fill(&mut Rng::from_key(&key), &mut a, mask);
+            q.fill_portable(&mut Rng::from_key(&key), &mut b, mask);
+            for set in 0..SETS {
+                if mask & (1 << set) != 0 {
+                    assert_eq!(some.dims[set], all.dims[set]);
+                    assert_eq!(a[set], all.dims[set]);
+                    assert_eq!(b[set], all.dims[set]);
+                } else {
+                    assert!(some.dims[set].iter().all(|x| x.is_nan()));
+                    assert!(a[set].iter().chain(&b[set]).all(|x| x.is_nan()));
+                }
+            }
+            assert_eq!(some.rng().next_u64(), all.rng().next_u64());
         }
         // The extremes of the grid.
         assert_eq!(to_unit(0, 0), 0.5 / (1u64 << 48) as f64);

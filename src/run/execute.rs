@@ -128,6 +128,7 @@ fn trace(
         b,
         unit.replicate() as u64,
         k,
+        tracer.est.sampler_sets(),
     );
     tracer.trace_pair(
         unit.group,
