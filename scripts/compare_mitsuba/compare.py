@@ -407,6 +407,7 @@ def image_error(x: Image, ref: Image) -> dict:
         "efficiency": 1.0 / (rel_rmse**2 * x.time_s) if rel_rmse > 0 else math.inf,
         "cpu_efficiency": 1.0 / (rel_rmse**2 * x.cpu_s) if rel_rmse > 0 else math.inf,
         "pixel_efficiency": 1.0 / (prel**2 * x.time_s) if prel > 0 else math.inf,
+        "pixel_cpu_efficiency": 1.0 / (prel**2 * x.cpu_s) if prel > 0 else math.inf,
         "rel_var_per_sample": rel_rmse**2 * x.spp,
         "bias_rel": x.value.mean() / r.mean() - 1,
         "bias_z": bias_z,
@@ -592,10 +593,13 @@ class Contender:
     env: dict = field(default_factory=dict)  # radsense environment
     integrator: dict = field(default_factory=dict)  # mitsuba
     sampler: str = "independent"
+    binary: str | None = None  # radsense binary of this contender (RADSENSE_BIN=...)
 
 
 def parse_radsense_spec(spec: str) -> Contender:
-    """'LABEL: --estimator path --sampler independent RADSENSE_RR_START=5'."""
+    """'LABEL: --estimator path --sampler independent RADSENSE_RR_START=5'; the
+    token RADSENSE_BIN=PATH runs another build for this contender (old
+    against new in one interleaved run)."""
     label, _, rest = spec.partition(":")
     args, env = [], {}
     for tok in shlex.split(rest):
@@ -604,7 +608,8 @@ def parse_radsense_spec(spec: str) -> Contender:
             env[k] = v
         else:
             args.append(tok)
-    return Contender(label.strip(), "radsense", args=args, env=env)
+    binary = env.pop("RADSENSE_BIN", None)
+    return Contender(label.strip(), "radsense", args=args, env=env, binary=binary)
 
 
 def parse_mitsuba_spec(spec: str) -> Contender:
@@ -654,7 +659,7 @@ def cmd_compare(a) -> int:
                 else:
                     stop = ["--spp", str(a.spp)] if a.spp else ["--time", str(a.time)]
                     args = [*stop, "--threads", str(a.threads), "--seed", str(seed), *c.args]
-                    img = radsense_run(binary, scene, cam, Path(td), args, c.env)
+                    img = radsense_run(Path(c.binary) if c.binary else binary, scene, cam, Path(td), args, c.env)
                 e = image_error(img, ref)
                 sps = img.spp * w * h / img.time_s
                 rows[c.label].append((sps, e, img, load))
@@ -671,6 +676,7 @@ def cmd_compare(a) -> int:
     base_eff = np.median([r[1]["efficiency"] for r in base])
     base_peff = np.median([r[1]["pixel_efficiency"] for r in base])
     base_ceff = np.median([r[1]["cpu_efficiency"] for r in base])
+    base_pceff = np.median([r[1]["pixel_cpu_efficiency"] for r in base])
     base_sps = np.median([r[0] for r in base])
 
     def med(v):
@@ -682,9 +688,9 @@ def cmd_compare(a) -> int:
     print(
         "| renderer | samples/s | relative RMSE | rel. variance per sample | time per sample [ns] | efficiency vs "
         f"{contenders[0].label} | per-pixel rel. error | its efficiency ratio | samples per CPU-s | efficiency per CPU-s vs "
-        f"{contenders[0].label} |"
+        f"{contenders[0].label} | per-pixel efficiency per CPU-s |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for c in contenders:
         rs = rows[c.label]
         sps = [r[0] for r in rs]
@@ -693,7 +699,8 @@ def cmd_compare(a) -> int:
             f"{med([r[1]['rel_var_per_sample'] for r in rs])} | {med([1e9 / s for s in sps])} | "
             f"**{med([r[1]['efficiency'] / base_eff for r in rs])}** | {med([100 * r[1]['pixel_rel_error'] for r in rs])} % | "
             f"{med([r[1]['pixel_efficiency'] / base_peff for r in rs])} | "
-            f"{med([r[2].spp * w * h / r[2].cpu_s for r in rs])} | {med([r[1]['cpu_efficiency'] / base_ceff for r in rs])} |"
+            f"{med([r[2].spp * w * h / r[2].cpu_s for r in rs])} | {med([r[1]['cpu_efficiency'] / base_ceff for r in rs])} | "
+            f"{med([r[1]['pixel_cpu_efficiency'] / base_pceff for r in rs])} |"
         )
     loads = [r[3] for rs in rows.values() for r in rs]
     print(f"\nload average (1 min) at the starts: {min(loads):.1f}–{max(loads):.1f}; "
