@@ -9,11 +9,12 @@ pub mod subpath;
 pub mod vertex;
 pub mod walk;
 
-use crate::math::sampler::Sampler;
+use crate::math::sampler::{Sampler, SetMask, Side, ALL_SETS};
 use crate::scene::Scene;
 use std::cell::RefCell;
 use subpath::Subpaths;
 use vertex::{Densities, Vertex};
+use walk::Reach;
 
 /// Which (s, t) strategies an estimator uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,6 +35,23 @@ impl Strategies {
             Strategies::Bdpt => true,
             Strategies::Path => s <= 1,
             Strategies::Light => t <= 1,
+        }
+    }
+
+    /// The first vertex of a `side` subpath (the endpoint is 0, the first
+    /// surface vertex 1) at which Russian roulette may end the walk
+    /// (docs/theory.md §9, "Delayed roulette"). Eye subpaths of path
+    /// tracing and of BDPT always make their first two bounces, which
+    /// carry most of a camera's variance, and light subpaths play roulette
+    /// from their first bounce: in BDPT a longer light subpath costs a
+    /// connection to every eye vertex, so the delay there costs more than
+    /// it saves (docs/performance.md, "The Russian-roulette question").
+    /// Light tracing keeps roulette from the first bounce on both sides.
+    #[inline]
+    pub fn roulette_from(self, side: Side) -> usize {
+        match (self, side) {
+            (Strategies::Bdpt | Strategies::Path, Side::Eye) => 3,
+            _ => 1,
         }
     }
 
@@ -86,6 +104,23 @@ impl Estimator {
         match self.only {
             Some(st) => st == (s, t),
             None => self.strategies.allows(s, t),
+        }
+    }
+
+    /// The leading sampler sets a pair of this estimator reads
+    /// (`math::sampler`: set 0 and 1 the sensor point and direction and
+    /// next-event estimation at the sensor, 2 and 3 the light subpath's
+    /// start, 3 and 4 light tracing from the first light vertex, 4 the
+    /// first eye bounce, 5 next-event estimation and roulette at the first
+    /// eye vertex, 6 the first light bounce). The others are not computed
+    /// ([`SetMask`]): path tracing traces no light subpath (sets 2, 3, 6),
+    /// light tracing no eye walk (set 5). A single strategy run alone may
+    /// trace both subpaths whatever the subset: all sets.
+    pub fn sampler_sets(&self) -> SetMask {
+        match (self.only, self.strategies) {
+            (None, Strategies::Path) => 0b011_0011,
+            (None, Strategies::Light) => 0b101_1111,
+            _ => ALL_SETS,
         }
     }
 
@@ -224,7 +259,10 @@ impl Tracer<'_> {
         // Eye subpath: z₀ in this bin, then a walk in radiance mode.
         let eye_paths = Subpaths {
             scene,
-            max_vertices,
+            reach: Reach {
+                max_vertices,
+                roulette_from: est.strategies.roulette_from(Side::Eye),
+            },
         };
         eye_paths.eye(g, bin, est.may_use(0, 2), sampler, eye, counters);
 
@@ -235,10 +273,13 @@ impl Tracer<'_> {
         if est.may_use(2, 0) {
             let light_paths = Subpaths {
                 scene,
-                max_vertices: if g.intersectable_shape().is_some() {
-                    max_vertices
-                } else {
-                    max_vertices.saturating_sub(1)
+                reach: Reach {
+                    max_vertices: if g.intersectable_shape().is_some() {
+                        max_vertices
+                    } else {
+                        max_vertices.saturating_sub(1)
+                    },
+                    roulette_from: est.strategies.roulette_from(Side::Light),
                 },
             };
             light_paths.light(sampler, light, counters);
