@@ -206,7 +206,7 @@ fn roofed_strip_lit_indirectly() -> Scene {
     load_texts(scene, "roofed strip, white", sensors, "strip sensors").expect("loads")
 }
 
-/// `--abs-error` on a dim bin: with E = 1 % alone the dim bin holds the
+/// `--abs-error` on a dim bin: with E = 0.5 % alone the dim bin holds the
 /// group back (about 10⁵ iterations); with A = 1e-4 W m⁻² the group stops
 /// at the first round where every bin has σ ≤ E·|value| + A, A was needed
 /// there (the dim bin's σ > E·|value|), and it stopped earlier than
@@ -214,7 +214,7 @@ fn roofed_strip_lit_indirectly() -> Scene {
 #[test]
 fn abs_error_stops_a_dim_bin() {
     let scene = roofed_strip_lit_indirectly();
-    let (e, a) = (0.01, 1e-4);
+    let (e, a) = (0.005, 1e-4);
     let stop = |abs_error| Stop {
         rel_error: Some(e),
         abs_error,
@@ -305,7 +305,7 @@ fn assert_unbiased_stop(mz: f64, mz2: f64, seeds: u64) {
 /// not yet drawn a large sample, whose means sit low. The run's verdict
 /// (run/trust.rs) holds a group back while a heavy tail or a rare strategy
 /// is flagged, and at 32 seeds no bias shows: the albedo-0.95 furnace
-/// under path tracing (paths of about 20 bounces) at 2 %, mean z ≈ 0.01
+/// under path tracing (paths of about 20 bounces) at 2 %, mean z ≈ 0.02
 /// (docs/physics.md, "Stopping rules").
 #[test]
 fn rel_error_stopping_bias_is_bounded_long_paths() {
