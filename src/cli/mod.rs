@@ -10,13 +10,19 @@
 //! - [`tradeoff`]: `radsense tradeoff`, the speed–accuracy trade.
 //! - [`viewfactors`]: `radsense viewfactors`, the view-factor matrix; and
 //!   [`radiosity`], `run --estimator radiosity`.
+//! - [`state`]: `run --checkpoint`, `--resume` and `--shard`; [`merge`]:
+//!   `radsense merge`, a sharded run's parts into its measurement vector
+//!   ([`results`] writes both commands' outputs).
 
 mod bench;
 mod inspect;
+mod merge;
 mod outputs;
 mod progress;
 mod radiosity;
+mod results;
 mod run;
+mod state;
 mod tradeoff;
 mod validate;
 mod viewfactors;
@@ -51,6 +57,8 @@ enum Command {
     Tradeoff(tradeoff::TradeoffArgs),
     /// View factors F_ij between the patch bins of a sensor file, or between the scene's shapes.
     Viewfactors(viewfactors::ViewfactorsArgs),
+    /// Combine the partial results of `run --shard K/M` into the single run's measurement vector.
+    Merge(Box<merge::MergeArgs>),
 }
 
 /// The measurement vector's output format (`--format`; docs/formats.md).
@@ -248,11 +256,15 @@ pub fn main_from_env() -> i32 {
         Command::Validate(a) => validate::cmd_validate(a),
         Command::Tradeoff(a) => tradeoff::cmd_tradeoff(a),
         Command::Viewfactors(a) => viewfactors::cmd_viewfactors(a),
+        Command::Merge(a) => merge::cmd_merge(*a),
     };
     match r {
         Ok(()) => 0,
         Err(f) => {
-            eprintln!("radsense: error: {}", f.message);
+            // An interrupted run has said what it did (exit 130 or 143).
+            if !f.message.is_empty() {
+                eprintln!("radsense: error: {}", f.message);
+            }
             f.code
         }
     }

@@ -73,3 +73,29 @@ pub(super) fn check(
     }
     Ok(())
 }
+
+/// Checks the state files of a run before it starts: a shard's `-o` (its
+/// partial result) and `--checkpoint`, which must be writable and
+/// distinct.
+pub(super) fn check_state_files(
+    part: Option<&Path>,
+    checkpoint: Option<&Path>,
+) -> Result<(), Failure> {
+    let files: Vec<(&str, &Path)> = [("-o", part), ("--checkpoint", checkpoint)]
+        .into_iter()
+        .filter_map(|(w, p)| p.map(|p| (w, p)))
+        .collect();
+    if let [(_, a), (_, b)] = files[..] {
+        if same_file(a, b) {
+            return Err(usage(format!(
+                "{}: -o and --checkpoint would both write this file",
+                b.display()
+            )));
+        }
+    }
+    for (what, p) in files {
+        check_writable(p)
+            .map_err(|e| usage(format!("{}: cannot write {what} there: {e}", p.display())))?;
+    }
+    Ok(())
+}

@@ -6,7 +6,7 @@
 //! its value is consistent with zero.
 
 use crate::run::progress::{ErrorStatus, Measurement, ZERO_Z};
-use crate::run::{self, Progress, RunResult, Settings, Stop};
+use crate::run::{self, Progress, RunResult, Settings, State, Stop};
 use crate::scene::Scene;
 
 /// `sensor[bin]`.
@@ -69,7 +69,28 @@ pub(super) fn run_with_progress(
     if auto {
         return run_auto_with_progress(scene, settings, bar);
     }
-    let scene = &*scene;
+    let state = run_state_with_progress(
+        scene,
+        settings,
+        bar,
+        quiet,
+        State::fresh(scene, settings),
+        &mut |_| {},
+    );
+    run::finish(scene, settings, state)
+}
+
+/// [`run_with_progress`] of one estimator from `state` (a fresh one, a
+/// checkpoint's, a shard's), with `boundary` called between units of work
+/// (checkpoints); the state at the end.
+pub(super) fn run_state_with_progress(
+    scene: &Scene,
+    settings: &Settings,
+    bar: bool,
+    quiet: bool,
+    state: State,
+    boundary: &mut dyn FnMut(&State),
+) -> State {
     let stop = settings.stop;
     let bar = bar.then(|| {
         let (len, template) = match (stop.spp, stop.rel_error, stop.time) {
@@ -86,41 +107,47 @@ pub(super) fn run_with_progress(
         b
     });
     let mut said_zero = false;
-    let result = run::run_observed(scene, settings, &mut |p| {
-        let status = p.error_status(&stop);
-        if let Some(b) = &bar {
-            match (stop.spp, &status, stop.time) {
-                (Some(n), _, _) => {
-                    b.set_position((p.fraction.unwrap_or(0.0) * n as f64).round() as u64)
-                }
-                (None, Some(s), t) => {
-                    b.set_length(s.total.max(1) as u64);
-                    b.set_position(s.at_target as u64);
-                    let time = t.map_or(String::new(), |t| format!(", {:.1}/{t} s", p.elapsed));
-                    b.set_message(format!("{}{time}", error_message(scene, &stop, s)));
-                }
-                (None, None, Some(t)) => {
-                    b.set_position((p.elapsed * 10.0) as u64);
-                    b.set_message(format!(
-                        "{:.1}/{t} s, {} iterations",
-                        p.elapsed,
-                        p.iterations()
-                    ));
-                }
-                (None, None, None) => {}
-            }
-        }
-        if let Some(m) = status.as_ref().and_then(|s| s.zero_like) {
-            if !said_zero && !quiet {
-                said_zero = true;
-                let note = format!("radsense: note: {}", zero_note(scene, p, &stop, &m));
-                match &bar {
-                    Some(b) => b.println(note),
-                    None => eprintln!("{note}"),
+    let result = run::run_state(
+        scene,
+        settings,
+        state,
+        &mut |p| {
+            let status = p.error_status(&stop);
+            if let Some(b) = &bar {
+                match (stop.spp, &status, stop.time) {
+                    (Some(n), _, _) => {
+                        b.set_position((p.fraction.unwrap_or(0.0) * n as f64).round() as u64)
+                    }
+                    (None, Some(s), t) => {
+                        b.set_length(s.total.max(1) as u64);
+                        b.set_position(s.at_target as u64);
+                        let time = t.map_or(String::new(), |t| format!(", {:.1}/{t} s", p.elapsed));
+                        b.set_message(format!("{}{time}", error_message(scene, &stop, s)));
+                    }
+                    (None, None, Some(t)) => {
+                        b.set_position((p.elapsed * 10.0) as u64);
+                        b.set_message(format!(
+                            "{:.1}/{t} s, {} iterations",
+                            p.elapsed,
+                            p.iterations()
+                        ));
+                    }
+                    (None, None, None) => {}
                 }
             }
-        }
-    });
+            if let Some(m) = status.as_ref().and_then(|s| s.zero_like) {
+                if !said_zero && !quiet {
+                    said_zero = true;
+                    let note = format!("radsense: note: {}", zero_note(scene, p, &stop, &m));
+                    match &bar {
+                        Some(b) => b.println(note),
+                        None => eprintln!("{note}"),
+                    }
+                }
+            }
+        },
+        boundary,
+    );
     if let Some(b) = bar {
         b.finish_and_clear();
     }

@@ -1,19 +1,23 @@
 //! `radsense run`: read the settings, load the scene, run, write the
 //! outputs (the measurement vector, camera images, previews).
 
-use super::views::{summary, ViewArgs};
+use super::results::{write_outputs, Loaded, Outputs};
+use super::state::{self, StateArgs};
+use super::views::ViewArgs;
 use super::{
-    bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, FormatArg, Stdout,
+    bytes_arg, check_positive, outputs, pool, progress, unsigned, usage, Failure, FormatArg,
 };
 use crate::estimator::{Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
-use crate::output::{self, preview, Sources};
-use crate::run::{RunResult, Settings, Stop};
+use crate::output::{self, preview};
+use crate::run::checkpoint::Identity;
+use crate::run::inputs::InputFile;
+use crate::run::{RunResult, Settings, Shard, State, Stop};
 use crate::scene::load::{load_files, load_texts, DEFAULT_SCENE, DEFAULT_SENSORS};
-use crate::scene::Scene;
 use clap::{Args, ValueEnum};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Default iterations when no stopping rule is given.
 pub const DEFAULT_SPP: u64 = 4096;
@@ -108,6 +112,22 @@ pub(super) struct RunArgs {
     views: ViewArgs,
     #[command(flatten)]
     pub(super) radiosity: super::radiosity::RadiosityArgs,
+    /// Checkpoints, resumption and shards.
+    #[command(flatten)]
+    pub(super) state: StateArgs,
+}
+
+impl RunArgs {
+    /// Where the results go.
+    fn outputs(&self) -> Outputs<'_> {
+        Outputs {
+            output: self.output.as_deref(),
+            format: self.format,
+            quiet: self.quiet,
+            sensors: self.sensors.as_deref(),
+            views: &self.views,
+        }
+    }
 }
 
 fn parse_strategy(s: &str) -> Result<(usize, usize), Failure> {
@@ -184,13 +204,6 @@ fn settings(a: &RunArgs) -> Result<Settings, Failure> {
     })
 }
 
-/// The scene and the names of its two files (for the report).
-pub(super) struct Loaded {
-    pub(super) scene: Scene,
-    pub(super) scene_name: String,
-    pub(super) sensors_name: String,
-}
-
 /// Load the scene of the arguments (the embedded default without any).
 fn load(a: &RunArgs) -> Result<Loaded, Failure> {
     let (scene, scene_name, sensors_name) = match (&a.scene, &a.sensors) {
@@ -230,86 +243,95 @@ fn load(a: &RunArgs) -> Result<Loaded, Failure> {
     })
 }
 
-/// Write the measurement vector (to `-o` or standard output), the camera
-/// images and the previews.
-fn write_outputs(
+/// The identity of a run for its state files: the inputs as named and
+/// hashed, the settings, the shard.
+pub(super) fn identity(
     a: &RunArgs,
     loaded: &Loaded,
     settings: &Settings,
-    result: &RunResult,
-    previews: Option<(&[preview::Target], &preview::Look)>,
+    shard: Option<Shard>,
+) -> Identity {
+    let inputs = match (&a.scene, &a.sensors) {
+        (Some(s), Some(n)) => crate::run::inputs::of_files(s, n),
+        _ => vec![
+            InputFile::of_text(&loaded.scene_name, DEFAULT_SCENE),
+            InputFile::of_text(&loaded.sensors_name, DEFAULT_SENSORS),
+        ],
+    };
+    Identity {
+        scene: loaded.scene_name.clone(),
+        sensors: loaded.sensors_name.clone(),
+        inputs,
+        settings: *settings,
+        shard,
+    }
+}
+
+/// The options that a shard, a checkpoint or a resumed run cannot take,
+/// checked before anything is loaded.
+fn check_state_options(
+    a: &RunArgs,
+    shard: Option<Shard>,
+    settings: &Settings,
 ) -> Result<(), Failure> {
-    let scene = &loaded.scene;
-    let rows = output::rows(scene, result);
-    // How many error bars cannot be trusted: in the table's last lines,
-    // and on standard error whenever no table is shown.
-    let table_shown =
-        !a.quiet && (a.output.is_some() || a.format.is_none_or(|f| f == FormatArg::Table));
-    if let Some(line) = output::flag_summary(&rows).filter(|_| !table_shown) {
-        eprintln!("radsense: warning: {line}");
-    }
-    let src = Sources {
-        scene: &loaded.scene_name,
-        sensors: &loaded.sensors_name,
-    };
-    let render = |f: FormatArg, w: &mut dyn Write| -> std::io::Result<()> {
-        match f {
-            FormatArg::Json => output::write_json(w, &src, settings, result, &rows),
-            FormatArg::Csv => output::write_csv(w, &rows),
-            FormatArg::Table => output::write_table(w, &src, settings, result, &rows),
-        }
-    };
-    let print = |f: FormatArg| -> Result<(), Failure> {
-        let mut out = Stdout::new();
-        out.write(|w| render(f, w));
-        out.finish()
-    };
-    match &a.output {
-        Some(path) => {
-            let format = a.format.unwrap_or(FormatArg::Json);
-            output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
-                Failure {
-                    code: 1,
-                    message: format!("{}: cannot write output: {e}", path.display()),
-                }
-            })?;
-            // The table would repeat the file (19 200 lines for a camera).
-            if !a.quiet {
-                let mut out = Stdout::new();
-                out.line(&summary(path, settings, result, &rows));
-                out.finish()?;
+    let st = &a.state;
+    let any = st.checkpoint.is_some() || st.resume.is_some() || shard.is_some();
+    if any && matches!(a.estimator, EstimatorArg::Auto | EstimatorArg::Radiosity) {
+        let what = if shard.is_some() {
+            "--shard"
+        } else if st.resume.is_some() {
+            "--resume"
+        } else {
+            "--checkpoint"
+        };
+        return Err(usage(format!(
+            "{what}: not with --estimator {}: {} (run with the estimator it chose, the output's \"auto\" array, or checkpoint a Monte Carlo estimator)",
+            if a.estimator == EstimatorArg::Auto { "auto" } else { "radiosity" },
+            if a.estimator == EstimatorArg::Auto {
+                "its pilots choose per sensor group, and a run of several estimators has no one state to save"
+            } else {
+                "radiosity is a deterministic solve with no state to save"
             }
+        )));
+    }
+    if let Some(s) = shard {
+        if a.rel_error.is_some() || a.time.is_some() || a.spp.is_none() {
+            return Err(usage(format!(
+                "--shard {}/{}: needs --spp N (a fixed iteration count): under --rel-error or --time each shard's work would depend on the others' results; for an error target, run rounds of shards at growing --spp and merge each round (docs/scaling.md)",
+                s.index, s.count
+            )));
         }
-        None => {
-            if !a.quiet || a.format.is_some() {
-                print(a.format.unwrap_or(FormatArg::Table))?;
-            }
+        if a.output.is_none() {
+            return Err(usage(format!(
+                "--shard {}/{}: needs -o PART: a shard writes its partial result there, for `radsense merge`",
+                s.index, s.count
+            )));
+        }
+        let extra = [
+            ("--format", a.format.is_some()),
+            ("--preview", a.preview.is_some()),
+            ("--plot / --image-dir", a.views.any()),
+        ];
+        if let Some((opt, _)) = extra.iter().find(|(_, on)| *on) {
+            return Err(usage(format!(
+                "{opt}: not with --shard: a shard writes only its partial result; give {opt} to `radsense merge`"
+            )));
         }
     }
-    // Camera images, relative to their sensor file (docs/cameras.md).
-    let base = a.sensors.as_deref().and_then(Path::parent);
-    let dest = a.views.images(base.unwrap_or(Path::new("")));
-    let mut written = output::image::write_camera_images(scene, result, dest)
-        .map_err(|message| Failure { code: 1, message })?;
-    written.extend(a.views.write_plots(scene, result)?);
-    for p in written.iter().filter(|_| !a.quiet) {
-        eprintln!("wrote {}", p.display());
-    }
-    if let Some((targets, look)) = previews {
-        let done = preview::write_previews(scene, result, targets, look)
-            .map_err(|message| Failure { code: 1, message })?;
-        for (name, why) in &done.skipped {
-            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
-        }
-        for p in done.paths.iter().filter(|_| !a.quiet) {
-            eprintln!("wrote {}", p.display());
-        }
-    }
+    let _ = settings;
     Ok(())
 }
 
 pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let settings = settings(&a)?;
+    let shard = a
+        .state
+        .shard
+        .as_deref()
+        .map(state::parse_shard)
+        .transpose()?;
+    check_state_options(&a, shard, &settings)?;
+    let every = state::every(&a.state)?;
     let mut loaded = load(&a)?;
     for w in &loaded.scene.warnings {
         eprintln!("radsense: warning: {w}");
@@ -341,22 +363,163 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .transpose()
         .map_err(usage)?;
     let base = a.sensors.as_deref().and_then(Path::parent);
-    outputs::check(
-        a.output.as_deref(),
-        &loaded.scene,
-        base.unwrap_or(Path::new("")),
-        previews.as_deref(),
-    )?;
+    if shard.is_some() {
+        outputs::check_state_files(a.output.as_deref(), a.state.checkpoint.as_deref())?;
+    } else {
+        outputs::check(
+            a.output.as_deref(),
+            &loaded.scene,
+            base.unwrap_or(Path::new("")),
+            previews.as_deref(),
+        )?;
+        outputs::check_state_files(None, a.state.checkpoint.as_deref())?;
+        if let (Some(o), Some(c)) = (a.output.as_deref(), a.state.checkpoint.as_deref()) {
+            if output::same_file(o, c) {
+                return Err(usage(format!(
+                    "{}: -o and --checkpoint would both write this file",
+                    c.display()
+                )));
+            }
+        }
+    }
     let look = a.views.check(&loaded.scene)?;
     let pool = pool(a.threads)?;
-    crate::run::memory::check(&loaded.scene, pool.current_num_threads(), a.max_memory)
-        .map_err(usage)?;
+    let held = crate::run::shard::held(&loaded.scene, &settings, shard);
+    crate::run::memory::check_held(
+        &loaded.scene,
+        pool.current_num_threads(),
+        &held,
+        a.max_memory,
+    )
+    .map_err(usage)?;
+    let auto = matches!(a.estimator, EstimatorArg::Auto);
+    let id = identity(&a, &loaded, &settings, shard);
+    let start = match &a.state.resume {
+        Some(path) => state::resume(path, &id, &loaded.scene, &held)?,
+        None => State::new(&loaded.scene, &settings, held.clone()),
+    };
     crate::run::interrupt::install();
     let show_progress = !a.quiet && std::io::stderr().is_terminal();
-    let auto = matches!(a.estimator, EstimatorArg::Auto);
-    let result = pool.install(|| {
-        progress::run_with_progress(&mut loaded.scene, &settings, show_progress, a.quiet, auto)
+    if auto {
+        // A signal stops the pilots and runs at their next unit, and the
+        // result says so.
+        crate::run::interrupt::set_exit_on_signal(false);
+        let result = pool.install(|| {
+            progress::run_with_progress(&mut loaded.scene, &settings, show_progress, a.quiet, true)
+        });
+        crate::run::interrupt::set_exit_on_signal(true);
+        let previews = previews.as_deref().map(|t| (t, &look));
+        let out = a.outputs();
+        write_outputs(&out, &loaded, &settings, &result, previews)?;
+        return interrupted_exit(&result, None);
+    }
+    let names: Vec<&str> = loaded
+        .scene
+        .sensors
+        .iter()
+        .map(|g| g.name.as_str())
+        .collect();
+    // A shard's -o is its state file: written at the end, and on a signal
+    // (an incomplete part, which merge refuses until it is resumed).
+    let state_file = if shard.is_some() {
+        a.output.as_deref()
+    } else {
+        a.state.checkpoint.as_deref()
+    };
+    let mut writer = a.state.checkpoint.as_deref().map(|path| state::Writer {
+        path,
+        every,
+        last: Instant::now(),
+        id: &id,
+        names: names.clone(),
+        warned: false,
     });
+    crate::run::interrupt::set_exit_on_signal(false);
+    let end = pool.install(|| {
+        progress::run_state_with_progress(
+            &loaded.scene,
+            &settings,
+            show_progress,
+            a.quiet,
+            start,
+            &mut |st| {
+                if let Some(w) = writer.as_mut() {
+                    w.maybe(st);
+                }
+            },
+        )
+    });
+    crate::run::interrupt::set_exit_on_signal(true);
+    // The state first (what a second signal must not lose), then the
+    // measurement vector.
+    if let Some(path) = state_file {
+        let w = state::Writer {
+            path,
+            every,
+            last: Instant::now(),
+            id: &id,
+            names: names.clone(),
+            warned: false,
+        };
+        w.write(&end)?;
+        if shard.is_some() {
+            if let Some(c) = a.state.checkpoint.as_deref() {
+                state::Writer { path: c, ..w }.write(&end)?;
+            }
+        }
+    }
+    if shard.is_some() {
+        if !a.quiet {
+            let held_n: u64 = end.groups.iter().map(|g| g.tally.n).sum();
+            eprintln!(
+                "wrote {}: shard {}/{}, {held_n} iterations of {} sensor group(s), {:.2} s",
+                a.output.as_deref().unwrap_or(Path::new("")).display(),
+                shard.map_or(0, |s| s.index),
+                shard.map_or(1, |s| s.count),
+                end.groups.len(),
+                end.elapsed_s
+            );
+        }
+        let result = crate::run::finish(&loaded.scene, &settings, end);
+        return interrupted_exit(&result, state_file);
+    }
+    let result = crate::run::finish(&loaded.scene, &settings, end);
     let previews = previews.as_deref().map(|t| (t, &look));
-    write_outputs(&a, &loaded, &settings, &result, previews)
+    write_outputs(&a.outputs(), &loaded, &settings, &result, previews)?;
+    interrupted_exit(&result, state_file)
+}
+
+/// After the outputs of a run that a signal stopped: say so, and exit
+/// with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+fn interrupted_exit(result: &RunResult, state_file: Option<&Path>) -> Result<(), Failure> {
+    if !result.interrupted {
+        return Ok(());
+    }
+    let sig = crate::run::interrupt::signal().unwrap_or(2);
+    let ns = result
+        .groups
+        .iter()
+        .filter(|g| g.unreachable.is_none())
+        .map(|g| g.tally.n);
+    let (lo, hi) = (ns.clone().min().unwrap_or(0), ns.max().unwrap_or(0));
+    let iterations = if lo == hi {
+        lo.to_string()
+    } else {
+        format!("{lo}–{hi}")
+    };
+    let resume = match state_file {
+        Some(p) => format!(
+            "; the state is in {p}: the same command with --resume {p} continues it",
+            p = p.display()
+        ),
+        None => "; without --checkpoint the work done cannot be resumed".into(),
+    };
+    eprintln!(
+        "radsense: interrupted by {} after {iterations} iterations: the results of the iterations done are marked \"interrupted\"{resume}",
+        crate::run::interrupt::signal_name(sig)
+    );
+    Err(Failure {
+        code: 128 + sig,
+        message: String::new(),
+    })
 }

@@ -59,6 +59,15 @@ fn existing_dir(flag: &str, dir: &Path) -> Result<(), Failure> {
 }
 
 impl ViewArgs {
+    /// Whether any of these options was given.
+    pub(super) fn any(&self) -> bool {
+        self.plot.is_some()
+            || self.image_dir.is_some()
+            || self.exposure.is_some()
+            || self.white.is_some()
+            || self.false_color
+    }
+
     /// Checks the options against the scene before the run (bad input is
     /// exit 2 and nothing written), and returns the preview look.
     pub(super) fn check(&self, scene: &Scene) -> Result<Look, Failure> {

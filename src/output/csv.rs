@@ -1,6 +1,7 @@
 //! The measurement vector as CSV (docs/formats.md, "Output").
 
 use super::Row;
+use crate::run::RunResult;
 use std::io::{self, Write};
 
 /// A CSV field, quoted when it must be (RFC 4180).
@@ -16,11 +17,24 @@ fn field(text: &str) -> String {
 /// `reason` (after `status`) is empty when the status is `ok`. Radiosity
 /// rows add a last column, `discretization_error` (docs/formats.md).
 pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
+    write_csv_marked(s, rows, false)
+}
+
+/// [`write_csv`] of a run's rows: a run that a signal stopped
+/// (`result.interrupted`) adds a last column `interrupted`, `true` on
+/// every row, so that no reader takes the file for a finished run
+/// (docs/formats.md).
+pub fn write_run_csv(s: &mut dyn Write, result: &RunResult, rows: &[Row]) -> io::Result<()> {
+    write_csv_marked(s, rows, result.interrupted)
+}
+
+fn write_csv_marked(s: &mut dyn Write, rows: &[Row], interrupted: bool) -> io::Result<()> {
     let disc = rows.iter().any(|r| r.discretization_error.is_some());
     let extra = if disc { ",discretization_error" } else { "" };
+    let mark = if interrupted { ",interrupted" } else { "" };
     writeln!(
         s,
-        "sensor,bin,value,std_error,unit,samples,status,reason{extra}"
+        "sensor,bin,value,std_error,unit,samples,status,reason{extra}{mark}"
     )?;
     for r in rows {
         let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
@@ -29,9 +43,10 @@ pub fn write_csv(s: &mut dyn Write, rows: &[Row]) -> io::Result<()> {
         } else {
             String::new()
         };
+        let mark = if interrupted { ",true" } else { "" };
         writeln!(
             s,
-            "{},{},{},{},{},{},{},{}{extra}",
+            "{},{},{},{},{},{},{},{}{extra}{mark}",
             field(r.sensor),
             r.bin,
             num(r.value),

@@ -102,6 +102,8 @@ struct Report<'a> {
     scene: &'a str,
     sensors: &'a str,
     settings: SettingsJson,
+    #[serde(skip_serializing_if = "is_false")]
+    interrupted: bool,
     time_s: f64,
     paths: u64,
     rays: u64,
@@ -111,6 +113,11 @@ struct Report<'a> {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     auto: Vec<AutoJson>,
     measurements: Measurements<'a>,
+}
+
+/// Serde's test for a field written only when true.
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// One entry of the `auto` array (`--estimator auto`).
@@ -152,6 +159,7 @@ pub fn write_json(
         scene: src.scene,
         sensors: src.sensors,
         settings: settings_out,
+        interrupted: result.interrupted,
         time_s: result.time_s,
         paths: result.paths,
         rays: result.counters.rays,

@@ -12,7 +12,7 @@ pub mod plot;
 pub mod preview;
 mod table;
 
-pub use csv::write_csv;
+pub use csv::{write_csv, write_run_csv};
 pub use file::{check_writable, same_file, write_atomically, write_atomically_with};
 pub use json::{settings_json, write_json, Measurements};
 pub use table::write_table;
@@ -177,9 +177,16 @@ pub fn flag_summary(rows: &[Row]) -> Option<String> {
     ))
 }
 
+/// The note of a run that a signal stopped (docs/formats.md).
+pub const INTERRUPTED_NOTE: &str = "interrupted (SIGINT or SIGTERM) before the stopping rule was met: each measurement is the estimate of the iterations done (its samples), not of the run asked for; a run with --checkpoint continues with --resume";
+
 /// Notes that a reader of the numbers must see.
 pub fn notes(settings: &Settings, result: &RunResult) -> Vec<String> {
-    let mut n = result.partial_reach.clone();
+    let mut n = Vec::new();
+    if result.interrupted {
+        n.push(INTERRUPTED_NOTE.to_string());
+    }
+    n.extend(result.partial_reach.iter().cloned());
     if let Some(d) = settings.estimator.max_depth {
         n.push(format!(
             "paths truncated at {d} bounces: the estimates are biased low"

@@ -114,6 +114,7 @@ pub fn run_auto(
     let mut choices = Vec::with_capacity(n);
     let (mut counters, mut paths) = (Counters::default(), 0u64);
     let mut partial: Vec<String> = Vec::new();
+    let mut interrupted = false;
     for (gi, g) in groups.iter().enumerate() {
         scene.sensors = vec![g.clone()];
         let pilots: Vec<(Strategies, Pilot)> = CANDIDATES
@@ -144,6 +145,7 @@ pub fn run_auto(
         });
         counters.add(&r.counters);
         paths += r.paths;
+        interrupted |= r.interrupted;
         for note in r.partial_reach {
             if !partial.contains(&note) {
                 partial.push(note);
@@ -170,6 +172,7 @@ pub fn run_auto(
         time_s: start.elapsed().as_secs_f64(),
         partial_reach: partial,
         auto: choices,
+        interrupted,
     }
 }
 

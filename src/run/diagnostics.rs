@@ -246,6 +246,26 @@ impl Totals {
     }
 }
 
+impl Totals {
+    /// Add another record's counts and maxima (a shard's, `run/shard.rs`):
+    /// the same result as if this record had seen its units, in any
+    /// order (the largest samples of a union are the largest of the
+    /// parts' largest; the counts add, saturating).
+    pub fn merge(&mut self, o: &Totals) {
+        for (a, b) in self.nonzero.iter_mut().zip(&o.nonzero) {
+            *a += b;
+        }
+        for (a, b) in self.top.chunks_mut(TOP).zip(o.top.chunks(TOP)) {
+            for &x in b.iter().take_while(|&&x| x > 0.0) {
+                insert_top(a, x);
+            }
+        }
+        for (a, &b) in self.counts.iter_mut().zip(&o.counts) {
+            *a = a.saturating_add(b);
+        }
+    }
+}
+
 /// Insert `x` into `top`, kept in decreasing order, if it is among the
 /// largest (the multiset of the largest values does not depend on the
 /// order of insertion).

@@ -8,20 +8,23 @@
 //! (an output being written), and ends the process as the signal would
 //! have (`emulate_default_handler`: the shell sees "killed by SIGINT").
 //!
-//! What the run does on an interrupt is decided here, in one place:
-//! today it stops at once and leaves nothing behind. A run that wants to
-//! finish its current unit of work and write a partial result instead
-//! (checkpoints) polls [`requested`] between units and sets
-//! [`set_exit_on_signal`]`(false)`, so the listener only sets the flag and
-//! cleans up; a second signal then ends the process all the same.
+//! What the run does on an interrupt is decided here, in one place. By
+//! default a signal ends the process at once and leaves nothing behind. A
+//! run that finishes its current unit of work and writes what it has done
+//! (`radsense run`: the measurement vector marked `interrupted` and the
+//! checkpoint; docs/scaling.md) polls [`requested`] between units and sets
+//! [`set_exit_on_signal`]`(false)`, so the first signal only sets the flag;
+//! a second one removes the temporaries and ends the process at once, so
+//! the last checkpoint in place stays intact.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicU32, Ordering};
 use std::sync::{Mutex, Once};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
 static EXIT_ON_SIGNAL: AtomicBool = AtomicBool::new(true);
 static SIGNALS_SEEN: AtomicU32 = AtomicU32::new(0);
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
 static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 static INSTALL: Once = Once::new();
 
@@ -38,10 +41,14 @@ pub fn install() {
             .name("radsense-signals".into())
             .spawn(move || {
                 for sig in signals.forever() {
+                    let _ = SIGNAL.compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst);
                     REQUESTED.store(true, Ordering::SeqCst);
-                    remove_temporaries();
                     let seen = SIGNALS_SEEN.fetch_add(1, Ordering::SeqCst) + 1;
                     if EXIT_ON_SIGNAL.load(Ordering::SeqCst) || seen > 1 {
+                        // The temporaries go only when the process ends:
+                        // a run that stops gracefully is still writing
+                        // its checkpoint and outputs through them.
+                        remove_temporaries();
                         let _ = signal_hook::low_level::emulate_default_handler(sig);
                         std::process::exit(128 + sig);
                     }
@@ -55,6 +62,23 @@ pub fn install() {
 /// Whether SIGINT or SIGTERM has been received.
 pub fn requested() -> bool {
     REQUESTED.load(Ordering::SeqCst)
+}
+
+/// The first signal received (2 for SIGINT, 15 for SIGTERM), if any.
+pub fn signal() -> Option<i32> {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
+/// The name of signal `sig` ("SIGINT", "SIGTERM").
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
+    }
 }
 
 /// Whether the first signal ends the process (the default) or only sets

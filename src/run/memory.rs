@@ -29,7 +29,12 @@ pub const IMAGE_BYTES: u64 = 40;
 
 /// The estimate for one sensor group of `bins` bins with `threads` workers.
 pub fn group_bytes(bins: u64, threads: u64, camera: bool) -> u64 {
-    let per_bin = REPLICATES as u64 * 8 + 8 * (threads + 2) + ROW_BYTES;
+    group_bytes_held(bins, threads, camera, REPLICATES as u64)
+}
+
+/// [`group_bytes`] for a tally that holds `rows` replicate rows.
+pub fn group_bytes_held(bins: u64, threads: u64, camera: bool, rows: u64) -> u64 {
+    let per_bin = rows * 8 + 8 * (threads + 2) + ROW_BYTES;
     let per_bin = per_bin + if camera { IMAGE_BYTES } else { 0 };
     bins.saturating_mul(per_bin)
 }
@@ -55,10 +60,30 @@ pub fn human(bytes: u64) -> String {
     format!("{v:.1} {unit}")
 }
 
+/// [`check`] for a run that computes the replicates `held[g]` of each
+/// group only (a shard: its tally holds those rows; docs/scaling.md).
+pub fn check_held(
+    scene: &Scene,
+    threads: usize,
+    held: &[u32],
+    limit: Option<u64>,
+) -> Result<(), String> {
+    check_with(scene, threads, held, limit)
+}
+
 /// Refuses a run of `scene` with `threads` workers that would need more
 /// than `limit` bytes (`--max-memory`; without it, the machine's available
 /// memory). The message names the largest sensor and the bytes needed.
 pub fn check(scene: &Scene, threads: usize, limit: Option<u64>) -> Result<(), String> {
+    check_with(scene, threads, &vec![u32::MAX; scene.sensors.len()], limit)
+}
+
+fn check_with(
+    scene: &Scene,
+    threads: usize,
+    held: &[u32],
+    limit: Option<u64>,
+) -> Result<(), String> {
     let (limit, whose) = match limit {
         Some(l) => (l, "--max-memory"),
         None => match available() {
@@ -70,11 +95,12 @@ pub fn check(scene: &Scene, threads: usize, limit: Option<u64>) -> Result<(), St
     let groups: Vec<(&str, u64)> = scene
         .sensors
         .iter()
-        .map(|g| {
+        .zip(held)
+        .map(|(g, &h)| {
             let camera = matches!(g.kind, SensorKind::Camera(_));
             (
                 g.name.as_str(),
-                group_bytes(u64::from(g.bins()), threads, camera),
+                group_bytes_held(u64::from(g.bins()), threads, camera, h.count_ones() as u64),
             )
         })
         .collect();

@@ -8,14 +8,19 @@
 //! count, and for any stopping rule that ends at the same iteration count.
 
 pub mod auto;
+pub mod checkpoint;
 pub mod diagnostics;
 pub mod execute;
+pub mod hash;
+pub mod inputs;
 pub mod interrupt;
 pub mod memory;
 pub mod near;
 pub mod plan;
 pub mod progress;
 pub mod reach;
+pub mod shard;
+pub mod state;
 pub mod tally;
 pub mod trust;
 
@@ -23,8 +28,9 @@ use crate::estimator::{Counters, Estimator, Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::scene::Scene;
 use diagnostics::Record;
-use plan::{plan_round, unit_iterations, MAX_ROUND_UNITS};
+use plan::{plan_round, unit_iterations, Unit, MAX_ROUND_UNITS};
 pub use progress::Progress;
+pub use state::{Shard, State};
 use std::time::{Duration, Instant};
 use tally::{Tally, REPLICATES};
 
@@ -123,6 +129,9 @@ pub struct RunResult {
     /// Under `--estimator auto`: the estimator chosen for each group
     /// ([`auto`]); empty otherwise.
     pub auto: Vec<auto::Choice>,
+    /// SIGINT or SIGTERM stopped the run before its stopping rule: the
+    /// results are those of the iterations done (docs/formats.md).
+    pub interrupted: bool,
 }
 
 /// Whether a group's next unit runs even when the budget is spent: its
@@ -210,58 +219,91 @@ pub fn run_observed(
     settings: &Settings,
     observe: &mut dyn FnMut(&Progress),
 ) -> RunResult {
-    let start = Instant::now();
-    let ngroups = scene.sensors.len();
-    let mut groups: Vec<GroupResult> = scene
+    let state = run_state(
+        scene,
+        settings,
+        State::fresh(scene, settings),
+        observe,
+        &mut |_| {},
+    );
+    finish(scene, settings, state)
+}
+
+/// The iterations per unit of every group (`plan::unit_iterations`).
+pub fn units_of(scene: &Scene, settings: &Settings) -> Vec<u64> {
+    scene
         .sensors
         .iter()
-        .map(|g| {
-            GroupResult::new(
-                g.bins() as usize,
-                reach::unreachable(scene, g, &settings.estimator),
-            )
-        })
-        .collect();
-    let mut counters = Counters::default();
-    let mut paths = 0u64;
+        .map(|g| unit_iterations(g.bins(), settings.stop.spp))
+        .collect()
+}
+
+/// Run from `state` (a fresh one, a checkpoint's, a shard's) until the
+/// stopping rule or a signal ends the run, and return the state then.
+/// `observe` is called after each round, `boundary` after every piece of
+/// work (a unit boundary: where a checkpoint may be written). A run that
+/// computes only some replicates (a shard) takes no notice of a stopping
+/// rule other than `--spp`.
+pub fn run_state(
+    scene: &Scene,
+    settings: &Settings,
+    mut st: State,
+    observe: &mut dyn FnMut(&Progress),
+    boundary: &mut dyn FnMut(&State),
+) -> State {
+    let start = Instant::now();
+    let before = st.elapsed_s;
+    let ngroups = scene.sensors.len();
     let stop = settings.stop;
     let target = stop.spp;
-    let mut active: Vec<bool> = groups.iter().map(|g| g.unreachable.is_none()).collect();
-    // Units per group per round: the first round fills every replicate,
-    // later rounds double.
-    let mut round_units = REPLICATES as u64;
-    let per_unit: Vec<u64> = scene
-        .sensors
-        .iter()
-        .map(|g| unit_iterations(g.bins(), target))
-        .collect();
-    let deadline = stop.time.map(|t| start + Duration::from_secs_f64(t));
+    let sharded = st.partial();
+    let per_unit = units_of(scene, settings);
+    let deadline = stop
+        .time
+        .map(|t| start + Duration::from_secs_f64((t - before).max(0.0)));
     let mut budget = Budget::default();
     let mut bufs = execute::Buffers::default();
-    loop {
-        let done: Vec<Option<u64>> = groups
-            .iter()
-            .zip(&active)
-            .map(|(g, &a)| a.then_some(g.tally.n))
-            .collect();
-        let plan = plan_round(&done, &per_unit, round_units, target);
-        if plan.is_empty() {
+    let held = |st: &State, u: &Unit| st.held[u.group as usize] & (1 << u.replicate()) != 0;
+    while !st.complete {
+        // A round planned from the counts at its start: the same plan on
+        // resumption as before the stop.
+        let resumed = st.round_start.is_some();
+        let round_start: Vec<Option<u64>> = match st.round_start.take() {
+            Some(s) => s,
+            None => (0..ngroups)
+                .map(|g| st.active[g].then_some(st.next[g]))
+                .collect(),
+        };
+        let full = plan_round(&round_start, &per_unit, st.round_units, target);
+        if full.is_empty() {
+            st.complete = true;
             break;
         }
+        let plan: Vec<Unit> = full.iter().filter(|u| held(&st, u)).copied().collect();
+        let skip = if resumed {
+            (st.plan_done as usize).min(plan.len())
+        } else {
+            0
+        };
+        st.round_start = Some(round_start);
+        st.plan_done = skip as u64;
+        let todo = &plan[skip..];
         let mut stopped = false;
-        let pieces = execute::pieces(scene, &plan, deadline.is_some());
+        let pieces = execute::pieces(scene, todo, deadline.is_some());
         let required = |p: &execute::Piece, groups: &[GroupResult]| {
-            plan[p.start..p.end]
-                .iter()
-                .any(|u| must_run(&groups[u.group as usize].tally, u.per_unit))
+            !sharded
+                && todo[p.start..p.end]
+                    .iter()
+                    .any(|u| must_run(&groups[u.group as usize].tally, u.per_unit))
         };
         let mut next = 0;
         while next < pieces.len() {
             let mut piece = pieces[next];
             next += 1;
-            let must = required(&piece, &groups);
+            let must = required(&piece, &st.groups);
             if !must && (interrupt::requested() || budget.would_overrun(&piece, deadline)) {
                 stopped = true;
+                st.interrupted = interrupt::requested();
                 break;
             }
             // Work that runs whatever the budget runs as one piece, as
@@ -271,7 +313,7 @@ pub fn run_observed(
                 && next < pieces.len()
                 && !pieces[next].tiled
                 && piece.values + pieces[next].values <= execute::COLLECT_LIMIT
-                && required(&pieces[next], &groups)
+                && required(&pieces[next], &st.groups)
             {
                 piece.end = pieces[next].end;
                 piece.pairs += pieces[next].pairs;
@@ -279,34 +321,63 @@ pub fn run_observed(
                 next += 1;
             }
             let t0 = Instant::now();
-            counters.add(&execute::run_piece(
+            st.counters.add(&execute::run_piece(
                 scene,
                 settings,
-                &plan,
+                todo,
                 &piece,
-                &mut groups,
+                &mut st.groups,
                 &mut bufs,
             ));
-            paths += piece.pairs;
+            st.paths += piece.pairs;
+            st.plan_done = (skip + piece.end) as u64;
+            st.elapsed_s = before + start.elapsed().as_secs_f64();
             budget.record(piece.pairs, t0.elapsed());
+            boundary(&st);
         }
-        let elapsed = start.elapsed().as_secs_f64();
-        for gi in 0..ngroups {
-            if active[gi] {
-                let g = &groups[gi];
-                if target.is_some_and(|n| g.tally.n >= n) || converged(g, &stop) {
-                    active[gi] = false;
+        let elapsed = before + start.elapsed().as_secs_f64();
+        if !stopped {
+            // The round is done: its iterations, and the groups whose rule
+            // is met (checked only here, so that a resumed run checks at
+            // the same counts).
+            for u in &full {
+                let g = u.group as usize;
+                st.next[g] = st.next[g].max(u.first + u.count);
+            }
+            st.round_start = None;
+            st.plan_done = 0;
+            for gi in 0..ngroups {
+                if st.active[gi] {
+                    let done = if sharded {
+                        st.next[gi]
+                    } else {
+                        st.groups[gi].tally.n
+                    };
+                    if target.is_some_and(|n| done >= n)
+                        || (!sharded && converged(&st.groups[gi], &stop))
+                    {
+                        st.active[gi] = false;
+                    }
                 }
             }
         }
         let fraction = match (target, stop.time) {
             (Some(n), _) => {
-                let done: u64 = groups
+                let reachable: Vec<usize> = (0..ngroups)
+                    .filter(|&g| st.groups[g].unreachable.is_none())
+                    .collect();
+                let done: u64 = reachable
                     .iter()
-                    .filter(|g| g.unreachable.is_none())
-                    .map(|g| g.tally.n.min(n))
+                    .map(|&g| {
+                        if sharded {
+                            st.next[g]
+                        } else {
+                            st.groups[g].tally.n
+                        }
+                        .min(n)
+                    })
                     .sum();
-                let total = n * groups.iter().filter(|g| g.unreachable.is_none()).count() as u64;
+                let total = n * reachable.len() as u64;
                 Some(if total > 0 {
                     done as f64 / total as f64
                 } else {
@@ -316,22 +387,36 @@ pub fn run_observed(
             (None, Some(t)) => Some((elapsed / t).min(1.0)),
             _ => None,
         };
+        st.elapsed_s = elapsed;
         observe(&Progress {
             fraction,
             elapsed,
-            groups: &groups,
-            active: &active,
+            groups: &st.groups,
+            active: &st.active,
         });
-        if stopped || !active.iter().any(|&a| a) {
+        if stopped {
+            // A budget that ran out ends the run; a signal leaves it to be
+            // resumed.
+            st.complete = !st.interrupted;
             break;
         }
-        if deadline.is_some_and(|d| Instant::now() >= d) {
+        if !st.active.iter().any(|&a| a) || deadline.is_some_and(|d| Instant::now() >= d) {
+            st.complete = true;
             break;
         }
         // Round sizes grow by a fixed rule, not by timing, so the error
         // rule is checked at the same iteration counts on every machine.
-        round_units = (round_units * 2).min(MAX_ROUND_UNITS);
+        st.round_units = (st.round_units * 2).min(MAX_ROUND_UNITS);
     }
+    st.elapsed_s = before + start.elapsed().as_secs_f64();
+    st
+}
+
+/// The result of a run that has ended in `state` (done, interrupted, or
+/// merged from shards): the flags that need the scene and the final
+/// iteration counts, and the notes.
+pub fn finish(scene: &Scene, settings: &Settings, state: State) -> RunResult {
+    let mut groups = state.groups;
     for (g, r) in scene.sensors.iter().zip(groups.iter_mut()) {
         if r.unreachable.is_some() {
             continue;
@@ -344,11 +429,12 @@ pub fn run_observed(
     }
     RunResult {
         groups,
-        counters,
-        paths,
-        time_s: start.elapsed().as_secs_f64(),
+        counters: state.counters,
+        paths: state.paths,
+        time_s: state.elapsed_s,
         partial_reach: reach::partial(scene, &settings.estimator),
         auto: Vec::new(),
+        interrupted: state.interrupted,
     }
 }
 

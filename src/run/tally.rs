@@ -13,6 +13,9 @@
 /// Number of independent replicates.
 pub const REPLICATES: usize = 32;
 
+/// Every replicate, as a [`Tally::held`] mask.
+pub const ALL_REPLICATES: u32 = u32::MAX;
+
 /// Sums per replicate and bin.
 #[derive(Clone, Debug, Default)]
 pub struct Tally {
@@ -20,24 +23,53 @@ pub struct Tally {
     pub n: u64,
     /// Iterations per replicate.
     pub counts: Vec<u64>,
-    /// Sum of iteration totals per replicate and bin (replicate-major).
+    /// Sum of iteration totals per replicate and bin (replicate-major),
+    /// for the replicates of [`Tally::held`] only, in replicate order.
     pub sums: Vec<f64>,
     bins: usize,
+    /// Bit r set: the tally holds replicate r's row (all of them, but for
+    /// a shard of a run, `--shard`, which keeps only the replicates it
+    /// computes; docs/scaling.md).
+    held: u32,
 }
 
 impl Tally {
     /// An empty tally over `bins` bins.
     pub fn new(bins: usize) -> Self {
+        Self::holding(bins, ALL_REPLICATES)
+    }
+
+    /// An empty tally over `bins` bins that holds the rows of the
+    /// replicates of the mask `held` only (bit r: replicate r).
+    pub fn holding(bins: usize, held: u32) -> Self {
         Tally {
             n: 0,
             counts: vec![0; REPLICATES],
-            sums: vec![0.0; REPLICATES * bins],
+            sums: vec![0.0; held.count_ones() as usize * bins],
             bins,
+            held,
         }
     }
 
+    /// The replicates whose rows the tally holds (bit r: replicate r).
+    pub fn held(&self) -> u32 {
+        self.held
+    }
+
+    /// The position of replicate `r`'s row among the rows held.
+    fn slot(&self, r: usize) -> usize {
+        debug_assert!(self.held & (1 << r) != 0, "replicate {r} not held");
+        (self.held & ((1u32 << r) - 1)).count_ones() as usize
+    }
+
+    /// The per-bin sums of replicate `r` (held), read only.
+    pub fn row(&self, r: usize) -> &[f64] {
+        let k = self.slot(r);
+        &self.sums[k * self.bins..(k + 1) * self.bins]
+    }
+
     /// Count `n` more iterations of replicate `r`, whose sums the run adds
-    /// to its row ([`Tally::row_mut`], [`Tally::rows_mut`]).
+    /// to its row ([`Tally::row_mut`]).
     pub fn count(&mut self, r: usize, n: u64) {
         self.n += n;
         self.counts[r] += n;
@@ -45,13 +77,8 @@ impl Tally {
 
     /// The per-bin sums of replicate `r`.
     pub fn row_mut(&mut self, r: usize) -> &mut [f64] {
-        &mut self.sums[r * self.bins..(r + 1) * self.bins]
-    }
-
-    /// The per-bin sums of each replicate, one mutable row per replicate
-    /// (so that the replicates can be filled in parallel).
-    pub fn rows_mut(&mut self) -> std::slice::ChunksMut<'_, f64> {
-        self.sums.chunks_mut(self.bins.max(1))
+        let k = self.slot(r);
+        &mut self.sums[k * self.bins..(k + 1) * self.bins]
     }
 
     /// Number of bins.
@@ -62,10 +89,21 @@ impl Tally {
     /// The sums of bin `i`, replicate by replicate (the diagnostics of
     /// `run/trust.rs` read them).
     pub fn replicate_sums(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
-        (0..REPLICATES).map(move |r| self.sums[r * self.bins + i])
+        let rows = self.held.count_ones() as usize;
+        (0..rows).map(move |k| self.sums[k * self.bins + i])
     }
 
-    /// Number of replicates that have samples.
+    /// The held rows with their iteration counts, in replicate order.
+    fn held_rows(&self) -> impl Iterator<Item = (&[f64], u64)> + '_ {
+        let held = (0..REPLICATES).filter(move |&r| self.held & (1 << r) != 0);
+        self.sums
+            .chunks(self.bins.max(1))
+            .zip(held.map(move |r| self.counts[r]))
+    }
+
+    /// Number of replicates that have samples (for a tally that holds
+    /// only some rows, `--shard`, the statistics below are those of the
+    /// rows held).
     pub fn replicates_filled(&self) -> usize {
         self.counts.iter().filter(|&&c| c > 0).count()
     }
@@ -75,7 +113,7 @@ impl Tally {
         if self.n == 0 {
             return 0.0;
         }
-        let s: f64 = (0..REPLICATES).map(|r| self.sums[r * self.bins + i]).sum();
+        let s: f64 = self.replicate_sums(i).sum();
         s / self.n as f64
     }
 
@@ -105,12 +143,7 @@ impl Tally {
             return 0.0;
         }
         let n = self.n as f64;
-        let rows = || {
-            self.sums
-                .chunks(self.bins.max(1))
-                .zip(&self.counts)
-                .filter(|(_, &c)| c > 0)
-        };
+        let rows = || self.held_rows().filter(|&(_, c)| c > 0);
         let m = rows().map(|(row, _)| stat(row)).sum::<f64>() / n;
         // The weighted deviations w·d are scaled by the largest before
         // they are squared, so that values up to f64's range give a
@@ -119,9 +152,7 @@ impl Tally {
             let w = c as f64 / n;
             w * (stat(row) / c as f64 - m)
         };
-        let scale = rows()
-            .map(|(row, &c)| dev(row, c).abs())
-            .fold(0.0, f64::max);
+        let scale = rows().map(|(row, c)| dev(row, c).abs()).fold(0.0, f64::max);
         if !(scale > 0.0 && scale.is_finite()) {
             return if scale == 0.0 { 0.0 } else { f64::NAN };
         }
@@ -130,14 +161,14 @@ impl Tally {
             // The squares cannot overflow: the plain sum (the same bits as
             // ever).
             let mut acc = 0.0;
-            for (row, &c) in rows() {
+            for (row, c) in rows() {
                 let w = c as f64 / n;
                 let d = stat(row) / c as f64 - m;
                 acc += w * w * d * d;
             }
             return (acc * f / (f - 1.0)).sqrt();
         }
-        let acc: f64 = rows().map(|(row, &c)| (dev(row, c) / scale).powi(2)).sum();
+        let acc: f64 = rows().map(|(row, c)| (dev(row, c) / scale).powi(2)).sum();
         scale * (acc * f / (f - 1.0)).sqrt()
     }
 }

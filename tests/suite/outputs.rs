@@ -167,8 +167,9 @@ fn concurrent_writers_leave_one_complete_file() {
     }
 }
 
-/// SIGINT and SIGTERM during a run leave no temporary; a stale temporary
-/// of a dead process is swept by the next write.
+/// SIGINT and SIGTERM during a run leave no temporary and no output that
+/// looks complete; a stale temporary of a dead process is swept by the
+/// next write.
 #[test]
 fn signals_leave_no_temporary_and_stale_ones_are_swept() {
     let dir = fresh_dir("sig");
@@ -194,7 +195,14 @@ fn signals_leave_no_temporary_and_stale_ones_are_swept() {
         assert!(killed.success());
         let status = child.wait().expect("wait");
         assert!(!status.success(), "{sig}: {status:?}");
-        assert!(!out.exists());
+        // The run stops at its next unit: what it wrote says it was
+        // interrupted (tests/suite/checkpoint.rs), or nothing was written.
+        if let Ok(got) = std::fs::read_to_string(&out) {
+            let v: serde_json::Value = serde_json::from_str(&got).expect("whole JSON");
+            assert_eq!(v["interrupted"], true, "{sig}");
+            std::fs::remove_file(&out).expect("rm");
+        }
+        assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
     }
     let o = run_default(&out, &[]);
     assert!(o.status.success(), "{}", text(&o.stderr));

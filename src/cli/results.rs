@@ -1,0 +1,113 @@
+//! Writing a run's results (`radsense run` and `radsense merge`): the
+//! measurement vector to `-o` or standard output, then camera images,
+//! plots and previews (docs/formats.md, "Output files").
+
+use super::views::{summary, ViewArgs};
+use super::{Failure, FormatArg, Stdout};
+use crate::output::{self, preview, Sources};
+use crate::run::{RunResult, Settings};
+use crate::scene::Scene;
+use std::io::Write;
+use std::path::Path;
+
+/// The scene and the names of its two files (for the report).
+pub(super) struct Loaded {
+    pub(super) scene: Scene,
+    pub(super) scene_name: String,
+    pub(super) sensors_name: String,
+}
+
+/// Where and how a run's results are written: the measurement vector
+/// (`-o` or standard output, `--format`), camera images, plots and
+/// previews (`radsense run` and `radsense merge` alike).
+pub(super) struct Outputs<'a> {
+    pub(super) output: Option<&'a Path>,
+    pub(super) format: Option<FormatArg>,
+    pub(super) quiet: bool,
+    /// The sensor file, whose directory camera images are relative to.
+    pub(super) sensors: Option<&'a Path>,
+    pub(super) views: &'a ViewArgs,
+}
+
+/// Write the measurement vector (to `-o` or standard output), the camera
+/// images and the previews. An interrupted run writes the measurement
+/// vector only (marked `interrupted`): images, plots and previews of part
+/// of a run would look finished.
+pub(super) fn write_outputs(
+    a: &Outputs,
+    loaded: &Loaded,
+    settings: &Settings,
+    result: &RunResult,
+    previews: Option<(&[preview::Target], &preview::Look)>,
+) -> Result<(), Failure> {
+    let scene = &loaded.scene;
+    let rows = output::rows(scene, result);
+    // How many error bars cannot be trusted: in the table's last lines,
+    // and on standard error whenever no table is shown.
+    let table_shown =
+        !a.quiet && (a.output.is_some() || a.format.is_none_or(|f| f == FormatArg::Table));
+    if let Some(line) = output::flag_summary(&rows).filter(|_| !table_shown) {
+        eprintln!("radsense: warning: {line}");
+    }
+    let src = Sources {
+        scene: &loaded.scene_name,
+        sensors: &loaded.sensors_name,
+    };
+    let render = |f: FormatArg, w: &mut dyn Write| -> std::io::Result<()> {
+        match f {
+            FormatArg::Json => output::write_json(w, &src, settings, result, &rows),
+            FormatArg::Csv => output::write_run_csv(w, result, &rows),
+            FormatArg::Table => output::write_table(w, &src, settings, result, &rows),
+        }
+    };
+    let print = |f: FormatArg| -> Result<(), Failure> {
+        let mut out = Stdout::new();
+        out.write(|w| render(f, w));
+        out.finish()
+    };
+    match a.output {
+        Some(path) => {
+            let format = a.format.unwrap_or(FormatArg::Json);
+            output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
+                Failure {
+                    code: 1,
+                    message: format!("{}: cannot write output: {e}", path.display()),
+                }
+            })?;
+            // The table would repeat the file (19 200 lines for a camera).
+            if !a.quiet {
+                let mut out = Stdout::new();
+                out.line(&summary(path, settings, result, &rows));
+                out.finish()?;
+            }
+        }
+        None => {
+            if !a.quiet || a.format.is_some() {
+                print(a.format.unwrap_or(FormatArg::Table))?;
+            }
+        }
+    }
+    if result.interrupted {
+        return Ok(());
+    }
+    // Camera images, relative to their sensor file (docs/cameras.md).
+    let base = a.sensors.and_then(Path::parent);
+    let dest = a.views.images(base.unwrap_or(Path::new("")));
+    let mut written = output::image::write_camera_images(scene, result, dest)
+        .map_err(|message| Failure { code: 1, message })?;
+    written.extend(a.views.write_plots(scene, result)?);
+    for p in written.iter().filter(|_| !a.quiet) {
+        eprintln!("wrote {}", p.display());
+    }
+    if let Some((targets, look)) = previews {
+        let done = preview::write_previews(scene, result, targets, look)
+            .map_err(|message| Failure { code: 1, message })?;
+        for (name, why) in &done.skipped {
+            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
+        }
+        for p in done.paths.iter().filter(|_| !a.quiet) {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
