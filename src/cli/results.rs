@@ -3,7 +3,7 @@
 //! plots and previews (docs/formats.md, "Output files").
 
 use super::views::{summary, ViewArgs};
-use super::{Failure, FormatArg, Stdout};
+use super::{Failure, FormatArg};
 use crate::output::{self, preview, Sources};
 use crate::run::{RunResult, Settings};
 use crate::scene::Scene;
@@ -60,33 +60,11 @@ pub(super) fn write_outputs(
             FormatArg::Table => output::write_table(w, &src, settings, result, &rows),
         }
     };
-    let print = |f: FormatArg| -> Result<(), Failure> {
-        let mut out = Stdout::new();
-        out.write(|w| render(f, w));
-        out.finish()
-    };
-    match a.output {
-        Some(path) => {
-            let format = a.format.unwrap_or(FormatArg::Json);
-            output::write_atomically_with(path, &mut |w| render(format, w)).map_err(|e| {
-                Failure {
-                    code: 1,
-                    message: format!("{}: cannot write output: {e}", path.display()),
-                }
-            })?;
-            // The table would repeat the file (19 200 lines for a camera).
-            if !a.quiet {
-                let mut out = Stdout::new();
-                out.line(&summary(path, settings, result, &rows));
-                out.finish()?;
-            }
-        }
-        None => {
-            if !a.quiet || a.format.is_some() {
-                print(a.format.unwrap_or(FormatArg::Table))?;
-            }
-        }
-    }
+    // With -o the table would repeat the file (19 200 lines for a camera):
+    // a summary line instead.
+    super::write_measurements(a.output, a.format, a.quiet, &render, &|path| {
+        summary(path, settings, result, &rows)
+    })?;
     if result.interrupted {
         return Ok(());
     }

@@ -19,9 +19,18 @@ use crate::sensor::SensorKind;
 /// safety. Measured: 200 000 triangles peak at about 130 MB resident.
 pub const BVH_BYTES_PER_PRIM: u64 = 1024;
 
-/// Bytes per bin of one output row (`output::Row`; a test checks the
-/// size) with its share of the row vector's growth.
-pub const ROW_BYTES: u64 = 128;
+/// Bytes per bin of one output row (`output::Row`, 200 bytes; a test
+/// checks the size) with its share of the row vector's growth.
+pub const ROW_BYTES: u64 = 256;
+
+/// Bytes per bin of a group's diagnostics record (`run/diagnostics.rs`:
+/// non-zero count 8, the 8 largest samples 64, 12 strategy counts 48, 13
+/// MIS share sums 104).
+pub const RECORD_BYTES: u64 = 224;
+
+/// Bytes per bin of one thread's unit record (the same fields as
+/// [`RECORD_BYTES`] with 16-bit counts, a tag and a running total).
+pub const UNIT_RECORD_BYTES: u64 = 240;
 
 /// Bytes per pixel of a camera's image outputs (values and errors in f64,
 /// then f32 channels and the encoder's copy).
@@ -32,9 +41,11 @@ pub fn group_bytes(bins: u64, threads: u64, camera: bool) -> u64 {
     group_bytes_held(bins, threads, camera, REPLICATES as u64)
 }
 
-/// [`group_bytes`] for a tally that holds `rows` replicate rows.
+/// [`group_bytes`] for a tally that holds `rows` replicate rows (a shard
+/// keeps only its replicates', docs/scaling.md).
 pub fn group_bytes_held(bins: u64, threads: u64, camera: bool, rows: u64) -> u64 {
-    let per_bin = rows * 8 + 8 * (threads + 2) + ROW_BYTES;
+    let per_bin =
+        rows * 8 + 8 * (threads + 2) + ROW_BYTES + RECORD_BYTES + UNIT_RECORD_BYTES * threads;
     let per_bin = per_bin + if camera { IMAGE_BYTES } else { 0 };
     bins.saturating_mul(per_bin)
 }

@@ -38,5 +38,7 @@ mod robust;
 mod robustness;
 mod sensor_errors;
 mod shards;
+mod stopping;
+mod sweeps;
 mod terminal;
 mod tradeoff;
