@@ -21,7 +21,7 @@ fn tmp(name: &str) -> std::path::PathBuf {
     dir.join(name)
 }
 
-/// `viewfactors` writes the JSON of DESIGN.md and the CSV matrix, and both
+/// `viewfactors` writes the JSON of docs/formats.md and the CSV matrix, and both
 /// read back to the same matrix, which the patch-level solver accepts
 /// (the furnace: B = π L_e/(1 − ρ) from the read-back matrix).
 #[test]
