@@ -1,11 +1,13 @@
 //! The scene BVH: closest-hit, visibility and escape queries.
 
+use super::attributes::{barycentric, Attributes};
+use super::cutout::CutOut;
 use super::intersect::Prepared;
 use super::ray::Ray;
 use super::shape::Shape;
 use super::traversal_frame::TraversalFrame;
 use super::traverse::Bvh;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use obvhs::{aabb::Aabb, cwbvh::builder::build_cwbvh, BvhBuildParams};
 use std::fmt;
 use std::time::Duration;
@@ -44,12 +46,24 @@ pub struct Hit {
     pub prim: u32,
 }
 
+/// What the primitives of one owner carry besides their shapes: vertex
+/// attributes (texture coordinates, normals) and an alpha cut-out.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SurfaceData {
+    /// Texture coordinates and vertex normals of a mesh's triangles.
+    pub attributes: Option<Attributes>,
+    /// Where the surface does not exist (`alphaMode: MASK`).
+    pub cut_out: Option<CutOut>,
+}
+
 /// A primitive in BVH leaf order with what the traversal needs of it.
 #[derive(Clone, Debug)]
 struct Slot {
     surf: Prepared,
     prim: u32,
     owner: u32,
+    /// Its owner has a cut-out: a hit counts only where it is opaque.
+    masked: bool,
 }
 
 /// Per primitive (indexed like [`Geometry::prims`]): what a query needs to
@@ -109,6 +123,8 @@ pub struct Geometry {
     sibling_eps: f64,
     plane_tol: f64,
     info: Vec<PrimInfo>,
+    /// Per owner (shorter than the owners: none for the rest).
+    surfaces: Vec<SurfaceData>,
 }
 
 impl fmt::Debug for Geometry {
@@ -150,6 +166,18 @@ fn representatives(prims: &[Prim]) -> Vec<u32> {
 impl Geometry {
     /// Builds the BVH over `prims` (any number, including none).
     pub fn new(prims: Vec<Prim>) -> Geometry {
+        Geometry::with_surfaces(prims, Vec::new())
+    }
+
+    /// Builds the BVH over `prims`, whose owner `o` carries `surfaces[o]`
+    /// (owners past the end carry nothing). Attributes must list one
+    /// triangle per primitive of their owner, in `Prim::index` order.
+    pub fn with_surfaces(prims: Vec<Prim>, surfaces: Vec<SurfaceData>) -> Geometry {
+        let masked = |owner: u32| {
+            surfaces
+                .get(owner as usize)
+                .is_some_and(|s| s.cut_out.is_some())
+        };
         let bounds = prims
             .iter()
             .map(|p| p.shape.bounds())
@@ -187,6 +215,7 @@ impl Geometry {
                         surf: Prepared::new(&prim.shape),
                         prim: i,
                         owner: prim.owner,
+                        masked: masked(prim.owner),
                     }
                 })
                 .collect();
@@ -217,6 +246,71 @@ impl Geometry {
             bounds,
             sibling_eps,
             plane_tol,
+            surfaces,
+        }
+    }
+
+    /// The vertex attributes of owner `owner`, if it has any.
+    #[inline]
+    pub fn attributes(&self, owner: u32) -> Option<&Attributes> {
+        self.surfaces.get(owner as usize)?.attributes.as_ref()
+    }
+
+    /// Whether owner `owner` has a cut-out.
+    pub fn has_cut_out(&self, owner: u32) -> bool {
+        self.surfaces
+            .get(owner as usize)
+            .is_some_and(|s| s.cut_out.is_some())
+    }
+
+    /// Barycentric coordinates of the point `p` of triangle primitive
+    /// `prim` (metres; `[1, 0, 0]` for other shapes).
+    #[inline]
+    pub fn barycentric(&self, prim: u32, p: DVec3) -> [f64; 3] {
+        match &self.prims[prim as usize].shape {
+            Shape::Triangle { p: v } => barycentric(v, p),
+            _ => [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// Texture coordinates of set `set` at barycentric coordinates `b` of
+    /// primitive `prim`; (0, 0) without them.
+    #[inline]
+    pub fn uv(&self, prim: u32, b: [f64; 3], set: u32) -> DVec2 {
+        let q = &self.prims[prim as usize];
+        self.attributes(q.owner)
+            .map_or(DVec2::ZERO, |a| a.uv(q.index, b, set))
+    }
+
+    /// Whether primitive `prim` has a shading normal of its own (a smooth
+    /// triangle of a mesh with vertex normals).
+    #[inline]
+    pub fn is_smooth(&self, prim: u32) -> bool {
+        let q = &self.prims[prim as usize];
+        self.attributes(q.owner)
+            .is_some_and(|a| a.is_smooth(q.index))
+    }
+
+    /// The shading normal at barycentric coordinates `b` of primitive
+    /// `prim` whose front normal is `ng` (in `ng`'s hemisphere), or `None`
+    /// where it is the front normal (docs/theory.md §11).
+    #[inline]
+    pub fn shading_normal(&self, prim: u32, b: [f64; 3], ng: DVec3) -> Option<DVec3> {
+        let q = &self.prims[prim as usize];
+        self.attributes(q.owner)?.shading_normal(q.index, b, ng)
+    }
+
+    /// Whether the surface exists at the point `p` (metres) of primitive
+    /// `prim`: false only in the cut-away part of a cut-out.
+    #[inline]
+    pub fn opaque(&self, prim: u32, p: DVec3) -> bool {
+        let q = &self.prims[prim as usize];
+        match self.surfaces.get(q.owner as usize) {
+            Some(SurfaceData {
+                cut_out: Some(c),
+                attributes,
+            }) => c.opaque(attributes.as_ref(), q.index, self.barycentric(prim, p)),
+            _ => true,
         }
     }
 
@@ -306,7 +400,15 @@ impl Geometry {
         let mut best_t = f64::INFINITY;
         let mut best = usize::MAX;
         bvh.traverse(&mut tray, |tray, id| {
-            if let Some(t) = self.candidate(&self.slots[id], &q, best_t) {
+            let slot = &self.slots[id];
+            if let Some(t) = self.candidate(slot, &q, best_t) {
+                // A hit in the cut-away part of a cut-out is no hit: the
+                // traversal goes on past it. The point is the one
+                // `surface_point` computes (planar), so the opacity seen
+                // here is the one the hit's user sees.
+                if slot.masked && !self.opaque(slot.prim, q.o + t * q.d) {
+                    return false;
+                }
                 best_t = t;
                 best = id;
                 tray.tmax = tray.tmax.min(self.frame.local_t(t, shift));
@@ -366,7 +468,12 @@ impl Geometry {
         };
         let mut hit = false;
         bvh.traverse(&mut tray, |_, id| {
-            hit = self.candidate(&self.slots[id], q, q.len).is_some();
+            let slot = &self.slots[id];
+            // The cut-away part of a cut-out does not block.
+            hit = match self.candidate(slot, q, q.len) {
+                Some(t) if slot.masked => self.opaque(slot.prim, q.o + t * q.d),
+                found => found.is_some(),
+            };
             hit
         });
         hit

@@ -4,7 +4,9 @@
 //! uniform area sampling, normals, bounds), [`Ray`], and [`Geometry`], a
 //! BVH over [`Prim`]s answering closest-hit ([`Geometry::intersect`]),
 //! segment visibility ([`Geometry::visible`]) and escape
-//! ([`Geometry::escapes`]) queries.
+//! ([`Geometry::escapes`]) queries. A mesh's owner may carry vertex
+//! attributes (texture coordinates and normals, `attributes.rs`) and an
+//! alpha cut-out (`cutout.rs`), through which every query passes.
 //!
 //! # Robustness design
 //!
@@ -66,13 +68,15 @@
 //! may miss its far side, and primitives of different owners that touch
 //! (an object resting on a floor) are not protected from `t ≈ 0` hits.
 
+pub mod attributes;
 mod bvh;
+pub mod cutout;
 mod intersect;
 mod ray;
 mod shape;
 mod traversal_frame;
 mod traverse;
 
-pub use bvh::{Geometry, Hit, Prim};
+pub use bvh::{Geometry, Hit, Prim, SurfaceData};
 pub use ray::Ray;
 pub use shape::Shape;
