@@ -42,7 +42,7 @@ use crate::math::frame::Frame;
 use glam::DVec3;
 
 /// A GGX conductor (module docs).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conductor {
     /// Perceptual roughness r ∈ [0, 1], dimensionless; α = r².
     pub roughness: f64,

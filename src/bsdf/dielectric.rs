@@ -55,7 +55,7 @@ use super::{BsdfSample, TransportMode};
 use glam::DVec3;
 
 /// A smooth interface between index 1 (front side) and `ior` (back side).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Dielectric {
     /// Index of refraction of the back side (inside) relative to the front
     /// side (outside, index 1); dimensionless, finite, > 0.

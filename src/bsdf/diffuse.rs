@@ -8,7 +8,7 @@ use std::f64::consts::FRAC_1_PI;
 /// Lambertian reflector with hemispherical reflectance `reflectance` ∈ [0, 1].
 /// It scatters on both sides (docs/formats.md, "Scene files") and
 /// transmits nothing.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diffuse {
     /// Hemispherical reflectance ρ (albedo), dimensionless.
     pub reflectance: f64,

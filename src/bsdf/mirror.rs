@@ -11,7 +11,7 @@ use glam::DVec3;
 /// (pbrt 3rd ed. §8.2.2 with F = ρ). Reflection preserves solid
 /// angle and cosine, so the BSDF is symmetric and the same in both
 /// transport modes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mirror {
     /// Reflectance ρ, dimensionless, in [0, 1].
     pub reflectance: f64,

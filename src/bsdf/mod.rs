@@ -12,6 +12,11 @@
 //! the lobe, f: lobe weight / |cos θi| }`, so the walk's weight f·|cos θi|/pdf
 //! is the lobe's weight; `eval` and `pdf` are 0 for them (a delta cannot be
 //! evaluated at a given pair of directions) and `is_delta` is true.
+//!
+//! A [`SurfaceBsdf`] is the BSDF at one surface point: its parameters
+//! there (a textured material's, `crate::scene`) and, on a mesh with
+//! vertex normals, the shading normal with the rule of [`shading`]
+//! (docs/theory.md §11).
 
 pub mod conductor;
 pub mod dielectric;
@@ -19,6 +24,7 @@ pub mod diffuse;
 pub mod fresnel;
 pub mod ggx;
 pub mod mirror;
+pub mod shading;
 
 use crate::math::warp;
 use glam::DVec3;
@@ -66,7 +72,7 @@ pub struct PairEval {
 }
 
 /// A material's BSDF.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Bsdf {
     /// Lambertian reflection on both sides of the surface.
     Diffuse(diffuse::Diffuse),
@@ -160,4 +166,64 @@ impl Bsdf {
 pub(crate) fn cosine_on_side(n: DVec3, wo: DVec3, u: [f64; 2]) -> DVec3 {
     let side = if wo.dot(n) >= 0.0 { n } else { -n };
     warp::cosine_hemisphere(side, u)
+}
+
+/// The BSDF at one surface point: the lobes with their parameters there,
+/// and the shading normal where it differs from the geometric one. Its
+/// operations take the geometric front normal `ng`; without a shading
+/// normal they are [`Bsdf`]'s own, unchanged (the same bits), with one
+/// they follow [`shading`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceBsdf {
+    /// The lobes and their parameters at the point.
+    pub bsdf: Bsdf,
+    /// Unit shading normal in the hemisphere of the geometric normal;
+    /// `None` where it is the geometric normal.
+    pub shading: Option<DVec3>,
+}
+
+impl SurfaceBsdf {
+    /// A black surface (the placeholder of vertices that do not scatter).
+    pub const BLACK: SurfaceBsdf = SurfaceBsdf {
+        bsdf: Bsdf::Diffuse(diffuse::Diffuse { reflectance: 0.0 }),
+        shading: None,
+    };
+
+    /// Sample wi given wo (see [`Bsdf::sample`]); `f` in the path
+    /// integral's convention for `mode` ([`shading`]).
+    #[inline]
+    pub fn sample(
+        &self,
+        ng: DVec3,
+        wo: DVec3,
+        u: [f64; 2],
+        mode: TransportMode,
+    ) -> Option<BsdfSample> {
+        match self.shading {
+            None => self.bsdf.sample(ng, wo, u, mode),
+            Some(ns) => shading::sample(&self.bsdf, ng, ns, wo, u, mode),
+        }
+    }
+
+    /// f(wo, wi) for `mode` and both densities ([`Bsdf::eval_pair`]).
+    #[inline]
+    pub fn eval_pair(&self, ng: DVec3, wo: DVec3, wi: DVec3, mode: TransportMode) -> PairEval {
+        match self.shading {
+            None => self.bsdf.eval_pair(ng, wo, wi),
+            Some(ns) => shading::eval_pair(&self.bsdf, ng, ns, wo, wi, mode),
+        }
+    }
+
+    /// Solid-angle density of sampling wi given wo [sr⁻¹] (in the
+    /// shading frame, whatever the mode).
+    #[inline]
+    pub fn pdf(&self, ng: DVec3, wo: DVec3, wi: DVec3, mode: TransportMode) -> f64 {
+        self.bsdf.pdf(self.shading.unwrap_or(ng), wo, wi, mode)
+    }
+
+    /// Whether the material scatters at all here ([`Bsdf::is_black`]).
+    #[inline]
+    pub fn is_black(&self) -> bool {
+        self.bsdf.is_black()
+    }
 }
