@@ -7,7 +7,7 @@ use super::mis::{self, Connection, Edge};
 use super::vertex::{Densities, Kind, Role, Vertex};
 use super::{AllWeights, Counters, Estimator, WEIGHED_MAX_VERTICES};
 use crate::bsdf::{PairEval, TransportMode};
-use crate::endpoint::abs_cos;
+use crate::endpoint::{abs_cos, EndpointPoint};
 use crate::math::sampler::Sampler;
 use crate::scene::Scene;
 use crate::sensor::SensorGroup;
@@ -63,7 +63,15 @@ impl Ctx<'_> {
     #[inline]
     pub(super) fn emitted(&self, v: &Vertex, w: DVec3) -> f64 {
         match self.dens.light_of(v) {
-            Some(l) => self.scene.lights.emitted(l, v.n, w),
+            Some(l) => {
+                let at = EndpointPoint {
+                    p: v.p,
+                    n: v.n,
+                    prim: v.prim,
+                    pdf: 0.0,
+                };
+                self.scene.lights.emitted(&self.scene.geometry, l, &at, w)
+            }
             None => 0.0,
         }
     }
@@ -75,7 +83,7 @@ impl Ctx<'_> {
     #[inline]
     fn light_end(&self, y: &Vertex, w: DVec3) -> PairEval {
         match y.kind {
-            Kind::Surface => self.surface_end(y, w),
+            Kind::Surface => self.surface_end(y, w, TransportMode::Importance),
             Kind::Light(_) | Kind::Escaped => PairEval {
                 f: self.emitted(y, w),
                 pdf: self
@@ -87,11 +95,13 @@ impl Ctx<'_> {
         }
     }
 
-    /// The BSDF of surface vertex `v` for its own `wo` and `w`, both ways.
+    /// The BSDF of surface vertex `v` for its own `wo` and `w`, both ways,
+    /// its value for the transport `mode` of `v`'s subpath (the two differ
+    /// only with a shading normal, docs/theory.md §11).
     #[inline]
-    fn surface_end(&self, v: &Vertex, w: DVec3) -> PairEval {
+    fn surface_end(&self, v: &Vertex, w: DVec3, mode: TransportMode) -> PairEval {
         match v.n {
-            Some(n) => self.scene.materials[v.material as usize].eval_pair(n, v.wo, w),
+            Some(n) => v.bsdf.eval_pair(n, v.wo, w, mode),
             None => PairEval::default(),
         }
     }
@@ -117,7 +127,7 @@ impl Ctx<'_> {
                     },
                 ))
             }
-            _ => Some((bin, self.surface_end(z, w))),
+            _ => Some((bin, self.surface_end(z, w, TransportMode::Radiance))),
         }
     }
 

@@ -192,7 +192,10 @@ impl Tracer<'_> {
     /// bins' responses before the division by the group's bin count (done
     /// by the caller). With `all_weights`, short paths' contributions carry
     /// the weights of all their strategies ([`Contribution::weights`]).
+    /// Inlined into the run's one call site: the per-pair loop is the hot
+    /// loop, and the call's cost is measurable (docs/performance.md).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn trace_pair(
         &self,
         group: u32,

@@ -7,7 +7,7 @@
 //! cos θ/(πR²), from the disk its subpath starts on (pbrt 3rd ed. §16.3).
 //! What a light's densities are is the light's business (`crate::light`).
 
-use crate::bsdf::TransportMode;
+use crate::bsdf::{SurfaceBsdf, TransportMode};
 use crate::endpoint::{abs_cos, EndpointPoint};
 use crate::light::{LightAt, LightPoint};
 use crate::scene::Scene;
@@ -41,8 +41,8 @@ pub struct Vertex {
     pub n: Option<DVec3>,
     /// Scene primitive it lies on.
     pub prim: Option<u32>,
-    /// Material index (surface vertices).
-    pub material: u32,
+    /// The BSDF at the point (surface vertices; black for the others).
+    pub bsdf: SurfaceBsdf,
     /// Surface: unit direction toward the previous vertex of its subpath.
     /// Environment: unit direction from the scene toward the environment.
     pub wo: DVec3,
@@ -79,7 +79,7 @@ impl Vertex {
             p: point.p,
             n: point.n,
             prim: point.prim,
-            material: 0,
+            bsdf: SurfaceBsdf::BLACK,
             wo: DVec3::ZERO,
             beta: 1.0 / point.pdf,
             pdf_fwd: point.pdf,
@@ -105,7 +105,7 @@ impl Vertex {
             p,
             n,
             prim,
-            material: 0,
+            bsdf: SurfaceBsdf::BLACK,
             wo,
             beta: 1.0 / lp.pdf,
             pdf_fwd: lp.pdf,
@@ -126,7 +126,7 @@ impl Vertex {
             p,
             n: None,
             prim: None,
-            material: 0,
+            bsdf: SurfaceBsdf::BLACK,
             wo: w,
             beta,
             pdf_fwd,
@@ -268,7 +268,7 @@ impl Densities<'_> {
                 let Some(n) = v.n else {
                     return 0.0;
                 };
-                self.scene.materials[v.material as usize].pdf(n, wo, wi, mode)
+                v.bsdf.pdf(n, wo, wi, mode)
             }
             Role::LightEnd => {
                 if v.is_infinite() {

@@ -65,13 +65,13 @@ pub fn walk(
             }
             return;
         };
-        let material = scene.material_of_prim(hit.prim);
+        let bsdf = scene.bsdf_at(hit.prim, hit.p, hit.n);
         let mut v = Vertex {
             kind: Kind::Surface,
             p: hit.p,
             n: Some(hit.n),
             prim: Some(hit.prim),
-            material,
+            bsdf,
             wo: -ray.dir,
             beta,
             pdf_fwd: 0.0,
@@ -114,7 +114,6 @@ pub fn walk(
             }
             return;
         }
-        let bsdf = &scene.materials[material as usize];
         if bsdf.is_black() {
             return;
         }

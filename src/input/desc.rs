@@ -11,11 +11,13 @@
 //! need). One description becomes one or many primitives.
 
 use std::ops::Range;
+use std::sync::Arc;
 
 use glam::DVec3;
 
 use super::json::quote;
 use crate::sensor::thin_lens::Response;
+use crate::texture::Texture;
 
 /// A validated scene file.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,8 +40,89 @@ pub struct SceneDesc {
 pub struct MaterialDesc {
     /// The material's name (its key in the `materials` object), non-empty.
     pub name: String,
-    /// What kind of material it is, with its parameters.
+    /// What kind of material it is, with its parameters (for a textured
+    /// material: at the textures' means, see [`MaterialMaps`]).
     pub kind: MaterialKind,
+    /// How a glTF material varies over its surfaces; `None` for a
+    /// material that is the same everywhere.
+    pub maps: Option<Arc<MaterialMaps>>,
+}
+
+/// A texture of a material, with the texture coordinate set it is looked
+/// up with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureRef {
+    /// The texels, linear and multiplied by their factors (two channels;
+    /// what they hold is said where the reference is).
+    pub texture: Arc<Texture>,
+    /// glTF `textureInfo.texCoord`: the `TEXCOORD_n` set.
+    pub uv_set: u32,
+    /// Where it comes from in the glTF file, e.g. `images[0] "bark"`.
+    pub source: String,
+}
+
+/// How a glTF material varies over its surfaces (docs/gltf.md,
+/// "Textures" and "Cut-outs"): textures sampled at a point's texture
+/// coordinates, each texel already decoded to linear (sRGB for colours)
+/// and multiplied by its factor, so that a lookup is the material's
+/// parameter there. Colours are single numbers by their luminance (see
+/// `crate::input::luminance`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaterialMaps {
+    /// `baseColorTexture`: channel 0 the luminance of `baseColorFactor` ×
+    /// texel (dimensionless, [0, 1]), channel 1 `baseColorFactor.a` ×
+    /// texel alpha.
+    pub base: Option<TextureRef>,
+    /// Luminance and alpha of `baseColorFactor` where there is no texture.
+    pub base_constant: [f64; 2],
+    /// `metallicRoughnessTexture`: channel 0 `roughnessFactor` × G,
+    /// channel 1 `metallicFactor` × B (linear, dimensionless).
+    pub metal_rough: Option<TextureRef>,
+    /// `roughnessFactor` and `metallicFactor` where there is no texture.
+    pub metal_rough_constant: [f64; 2],
+    /// The index of refraction of a transmitting material
+    /// (`KHR_materials_transmission`), a dielectric where it is not metal.
+    pub dielectric_ior: Option<f64>,
+    /// `emissiveTexture`: channel 0 the radiance L_e = strength × the
+    /// luminance of `emissiveFactor` × texel \[W m⁻² sr⁻¹\].
+    pub emissive: Option<TextureRef>,
+    /// The cutoff of an alpha cut-out (`alphaMode` `MASK`, or `BLEND`
+    /// approximated): the surface exists where alpha ≥ it. `None`: opaque.
+    pub alpha_cutoff: Option<f64>,
+}
+
+impl MaterialMaps {
+    /// Whether the BSDF itself varies over the surface (a base colour or
+    /// metallic-roughness texture that changes what scatters).
+    pub fn bsdf_varies(&self) -> bool {
+        let metal_everywhere_below = self.metal_rough.is_none()
+            && self.metal_rough_constant[1] < crate::input::METALLIC_THRESHOLD;
+        let dielectric = self.dielectric_ior.is_some() && metal_everywhere_below;
+        (self.base.is_some() || self.metal_rough.is_some()) && !dielectric
+    }
+
+    /// Whether the BSDF may be a delta (specular) lobe somewhere: a smooth
+    /// conductor (metallic ≥ the threshold where roughness is 0) or a
+    /// smooth dielectric (where metallic is below the threshold).
+    pub fn may_be_delta(&self) -> bool {
+        let range = |c: usize| match &self.metal_rough {
+            Some(t) => t.texture.range(c),
+            None => (self.metal_rough_constant[c], self.metal_rough_constant[c]),
+        };
+        let (rough_lo, _) = range(0);
+        let (metal_lo, metal_hi) = range(1);
+        let threshold = crate::input::METALLIC_THRESHOLD;
+        (metal_hi >= threshold && rough_lo <= 0.0)
+            || (self.dielectric_ior.is_some() && metal_lo < threshold)
+    }
+
+    /// The texture coordinate sets the maps are looked up with.
+    pub fn uv_sets(&self) -> impl Iterator<Item = u32> + '_ {
+        [&self.base, &self.metal_rough, &self.emissive]
+            .into_iter()
+            .flatten()
+            .map(|t| t.uv_set)
+    }
 }
 
 /// The kind of a material and its parameters.
@@ -87,6 +170,21 @@ pub struct ShapeDesc {
     /// Whether the shape also emits from its back side (`two_sided`,
     /// default false). Surfaces scatter on both sides regardless.
     pub two_sided: bool,
+    /// Texture coordinates and vertex normals of a glTF mesh's vertices
+    /// (`Triangles` only); `None` without them.
+    pub attributes: Option<Box<VertexAttributes>>,
+}
+
+/// What a mesh's vertices carry besides their positions, indexed like
+/// the positions of its `Triangles` geometry.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VertexAttributes {
+    /// `TEXCOORD_n` per vertex at index n (finite); a set no material
+    /// looks up is left empty.
+    pub uv: Vec<Vec<[f32; 2]>>,
+    /// `NORMAL` per vertex: unit vectors in the scene's frame (the node
+    /// transform's inverse transpose applied); empty without normals.
+    pub normals: Vec<DVec3>,
 }
 
 /// The geometry of a shape; all positions and lengths in metres.

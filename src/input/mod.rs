@@ -24,10 +24,11 @@ mod scene_file;
 mod sensor_file;
 
 pub use desc::{
-    GltfCamera, GltfImport, LightDesc, MaterialDesc, MaterialKind, PatchTarget, Quantity,
-    SceneDesc, SensorDesc, SensorSpec, SensorsDesc, ShapeDesc, ShapeGeometry, ThinLensDesc,
+    GltfCamera, GltfImport, LightDesc, MaterialDesc, MaterialKind, MaterialMaps, PatchTarget,
+    Quantity, SceneDesc, SensorDesc, SensorSpec, SensorsDesc, ShapeDesc, ShapeGeometry, TextureRef,
+    ThinLensDesc, VertexAttributes,
 };
 pub use error::InputError;
-pub use gltf::map::{luminance, LUMENS_PER_WATT, METALLIC_THRESHOLD};
+pub use gltf::map::{luminance, metallic_roughness, LUMENS_PER_WATT, METALLIC_THRESHOLD};
 pub use scene_file::{load_scene, parse_scene};
 pub use sensor_file::{load_sensors, parse_sensors};

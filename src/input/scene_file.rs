@@ -71,6 +71,7 @@ fn parse_materials(node: &Node<'_, '_>) -> Result<Vec<MaterialDesc>> {
         out.push(MaterialDesc {
             name: name.to_string(),
             kind,
+            maps: None,
         });
     }
     Ok(out)
@@ -204,6 +205,7 @@ fn parse_shape(
         material,
         emission,
         two_sided: obj.flag("two_sided")?,
+        attributes: None,
     })
 }
 

@@ -192,9 +192,18 @@ fn parse_patches(
                 "a patches sensor needs exactly one of \"on\" (a shape name) or \"rectangle\" ({\"center\", \"u\", \"v\"})",
             ))
         }
-        (Some(on), None) => PatchTarget::On {
-            shape: resolve_shape(&on, scene, shapes)?,
-        },
+        (Some(on), None) => {
+            let shape = resolve_shape(&on, scene, shapes)?;
+            let s = &scene.shapes[shape];
+            let cut = scene.materials.get(s.material).and_then(|m| m.maps.as_ref());
+            if cut.is_some_and(|m| m.alpha_cutoff.is_some()) {
+                return Err(on.err(format!(
+                    "shape {} has an alpha cut-out (its glTF material's alphaMode is MASK or BLEND), and patches on a cut-out are not supported: measure with a patch rectangle of its own next to it",
+                    quote(&s.name)
+                )));
+            }
+            PatchTarget::On { shape }
+        }
         (None, Some(rect)) => {
             let r = rect.obj()?;
             r.allow(&["center", "u", "v"])?;

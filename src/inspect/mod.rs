@@ -171,6 +171,31 @@ fn material_entry(desc: &SceneDesc, i: usize) -> MaterialEntry {
             ),
         ),
     };
+    let parameters = match &m.maps {
+        Some(maps) => {
+            let mut parts = Vec::new();
+            let textures = [
+                ("baseColorTexture", &maps.base),
+                ("metallicRoughnessTexture", &maps.metal_rough),
+                ("emissiveTexture", &maps.emissive),
+            ];
+            for (what, t) in textures {
+                if let Some(t) = t {
+                    parts.push(format!("{what} {} (TEXCOORD_{})", t.source, t.uv_set));
+                }
+            }
+            if let Some(c) = maps.alpha_cutoff {
+                parts.push(format!("cut out where alpha < {}", num(c)));
+            }
+            let mean = if maps.base.is_some() || maps.metal_rough.is_some() {
+                " (textures' means)"
+            } else {
+                ""
+            };
+            format!("{parameters}{mean}; {}", parts.join(", "))
+        }
+        None => parameters,
+    };
     let source = desc.imports.iter().find_map(|imp| {
         imp.materials.contains(&i).then(|| {
             let k = i - imp.materials.start;

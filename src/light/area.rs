@@ -1,19 +1,44 @@
-//! Lambertian area emission from a scene shape.
+//! Lambertian area emission from a scene shape, constant or varying over
+//! it (a glTF `emissiveTexture` looked up at the point's texture
+//! coordinates, a cut-out that emits nothing where it is cut away).
+//!
+//! Points are sampled uniformly by area over the whole shape, cut-away
+//! parts included, where the radiance is 0: the density 1/A is the same
+//! for light subpaths, next-event estimation and the eye subpaths that
+//! find the light (which only ever find it where it exists), so the
+//! estimate stays unbiased and MIS consistent; a sample in a hole is
+//! wasted, not wrong (docs/gltf.md, "Cut-outs").
 
 use crate::endpoint::{emits_toward, DirSample, EndpointPoint};
 use crate::geometry::Geometry;
 use crate::math::distribution::Discrete;
 use crate::math::warp;
+use crate::texture::Texture;
 use glam::DVec3;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
-/// A scene shape emitting constant radiance from its front (or both sides).
+/// How an area light's radiance varies over its shape.
+#[derive(Clone, Debug)]
+pub struct Varying {
+    /// L_e [W m⁻² sr⁻¹] in channel 0 of a texture looked up with the
+    /// texture coordinate set `.1`; `None`: the light's constant radiance.
+    pub texture: Option<(Arc<Texture>, u32)>,
+    /// The shape has a cut-out: no emission where it is cut away.
+    pub cut_out: bool,
+}
+
+/// A scene shape emitting Lambertian radiance from its front (or both
+/// sides), constant or varying over it.
 #[derive(Clone, Debug)]
 pub struct AreaLight {
     /// Index of the emitting scene shape.
     pub shape: u32,
-    /// Radiance L_e [W m⁻² sr⁻¹].
+    /// Radiance L_e [W m⁻² sr⁻¹]; of a varying light, its mean over the
+    /// texture, which only its power (the light's selection weight) uses.
     pub radiance: f64,
+    /// How the radiance varies over the shape; `None`: constant.
+    pub varying: Option<Box<Varying>>,
     /// Emits from both sides.
     pub two_sided: bool,
     /// The shape's primitives (a contiguous range of the scene's prims).
@@ -31,13 +56,50 @@ impl AreaLight {
         PI * self.radiance * self.area * sides
     }
 
-    /// L_e leaving the point toward `w`.
+    /// L_e leaving the point `at` (with its front normal `n`) of `geometry`
+    /// toward `w`.
     #[inline]
-    pub fn radiance_toward(&self, n: DVec3, w: DVec3) -> f64 {
+    pub fn radiance_toward(
+        &self,
+        geometry: &Geometry,
+        at: &EndpointPoint,
+        n: DVec3,
+        w: DVec3,
+    ) -> f64 {
         if emits_toward(n, w, self.two_sided) {
-            self.radiance
+            self.radiance_at(geometry, at)
         } else {
             0.0
+        }
+    }
+
+    /// L_e [W m⁻² sr⁻¹] at the point `at` of the shape (toward its
+    /// emitting side): the constant radiance, or the texture's value
+    /// there, and 0 where a cut-out removes the surface.
+    #[inline]
+    pub fn radiance_at(&self, geometry: &Geometry, at: &EndpointPoint) -> f64 {
+        match &self.varying {
+            None => self.radiance,
+            Some(v) => self.varying_radiance_at(v, geometry, at),
+        }
+    }
+
+    /// [`AreaLight::radiance_at`] of a varying light: kept out of line,
+    /// so that constant lights pay one test.
+    #[inline(never)]
+    fn varying_radiance_at(&self, v: &Varying, geometry: &Geometry, at: &EndpointPoint) -> f64 {
+        let Some(prim) = at.prim else {
+            return self.radiance;
+        };
+        if v.cut_out && !geometry.opaque(prim, at.p) {
+            return 0.0;
+        }
+        match &v.texture {
+            Some((t, set)) => {
+                let b = geometry.barycentric(prim, at.p);
+                t.sample(geometry.uv(prim, b, *set))[0].max(0.0)
+            }
+            None => self.radiance,
         }
     }
 
@@ -54,7 +116,9 @@ impl AreaLight {
         }
     }
 
-    /// Cosine-weighted emission direction (split between sides if two-sided).
+    /// Cosine-weighted emission direction (split between sides if
+    /// two-sided), its value the constant radiance ([`AreaLight::radiance_at`]
+    /// gives a varying light's).
     pub fn sample_dir(&self, at: &EndpointPoint, u: [f64; 2]) -> Option<DirSample> {
         let n = at.n?;
         let (side, u0, side_p) = if self.two_sided {

@@ -18,6 +18,7 @@ pub mod spot;
 pub use sampling::{LightAt, LightPoint, LightUniforms};
 
 use crate::endpoint::{DirSample, EndpointPoint};
+use crate::geometry::Geometry;
 use crate::math::distribution::Discrete;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -88,13 +89,13 @@ impl Lights {
     }
 
     /// Radiance light `l` emits toward `w` [W m⁻² sr⁻¹] from its point
-    /// with normal `n` (a point or spot light's intensity [W sr⁻¹], a
+    /// `at` of `geometry` (a point or spot light's intensity [W sr⁻¹], a
     /// directional light's irradiance [W m⁻²]: the quantity its endpoint
     /// density is per, docs/theory.md §5).
     #[inline]
-    pub fn emitted(&self, l: u32, n: Option<DVec3>, w: DVec3) -> f64 {
+    pub fn emitted(&self, geometry: &Geometry, l: u32, at: &EndpointPoint, w: DVec3) -> f64 {
         match &self.lights[l as usize] {
-            Light::Area(a) => n.map_or(0.0, |n| a.radiance_toward(n, w)),
+            Light::Area(a) => at.n.map_or(0.0, |n| a.radiance_toward(geometry, at, n, w)),
             Light::Point(p) => p.intensity,
             Light::Spot(p) => p.intensity_toward(w),
             Light::Directional(d) => d.irradiance,

@@ -129,14 +129,20 @@ impl Lights {
             Light::Area(a) => {
                 let pt = a.sample_point(geometry, u.prim, u.pos);
                 let pdf = pmf * pt.pdf;
-                let ray = a.sample_dir(&pt, u.dir).map(|ds| FirstRay {
-                    origin: pt.p,
-                    from: pt.prim,
-                    dir: ds.w,
-                    beta: (1.0 / pdf) * ds.value * abs_cos(pt.n, ds.w) / ds.pdf,
-                    pdf_dir: ds.pdf,
-                    first_area_factor: None,
-                });
+                // A varying light's radiance at the point (0 in a hole of a
+                // cut-out: no ray); the constant one's is `ds.value`.
+                let le = a.radiance_at(geometry, &pt);
+                let ray = a
+                    .sample_dir(&pt, u.dir)
+                    .filter(|_| le > 0.0)
+                    .map(|ds| FirstRay {
+                        origin: pt.p,
+                        from: pt.prim,
+                        dir: ds.w,
+                        beta: (1.0 / pdf) * le * abs_cos(pt.n, ds.w) / ds.pdf,
+                        pdf_dir: ds.pdf,
+                        first_area_factor: None,
+                    });
                 let y0 = LightPoint {
                     light,
                     at: LightAt::Point(pt),

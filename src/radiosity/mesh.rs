@@ -231,7 +231,15 @@ pub fn shape_name(scene: &Scene, shape: u32) -> &str {
 pub fn reflectances(scene: &Scene, p: &Problem) -> Result<Vec<f64>, InputError> {
     let mut bad = Vec::new();
     let mut rho = Vec::with_capacity(scene.shapes.len());
-    for s in &scene.shapes {
+    for (i, s) in scene.shapes.iter().enumerate() {
+        if !scene.is_uniform(i as u32) {
+            bad.push(format!(
+                "\"{}\" (textured, cut out or with vertex normals: it varies over the surface)",
+                s.name
+            ));
+            rho.push(0.0);
+            continue;
+        }
         match scene.materials.get(s.material as usize) {
             Some(Bsdf::Diffuse(d)) => rho.push(d.reflectance),
             Some(m) => {
@@ -246,7 +254,7 @@ pub fn reflectances(scene: &Scene, p: &Problem) -> Result<Vec<f64>, InputError> 
             file: p.scene_file.into(),
             field: "shapes[].material".into(),
             message: format!(
-                "--estimator radiosity needs diffuse materials; not diffuse: {} (use --estimator bdpt)",
+                "--estimator radiosity needs diffuse materials, the same all over each shape; not diffuse or not uniform: {} (use --estimator bdpt)",
                 bad.join(", ")
             ),
         });

@@ -184,7 +184,8 @@ fn sensor_outside(g: &SensorGroup, c: DVec3, r: f64) -> bool {
 /// since the estimate then misses that share of the light.
 pub fn partial(scene: &Scene, est: &Estimator) -> Vec<String> {
     let mut notes = Vec::new();
-    let specular = scene.materials.iter().any(|m| m.is_delta());
+    let specular = scene.materials.iter().any(|m| m.is_delta())
+        || scene.maps.iter().flatten().any(|m| m.may_be_delta());
     if !specular || est.only.is_some() {
         return notes;
     }

@@ -2,12 +2,11 @@
 //! primitives, materials into BSDFs, emitters into lights, sensors into
 //! groups, and the scene's bounding sphere.
 
+use super::surface::{bsdf_of, emission_varying, material_codes, surface_data};
 use super::{sensors::build_sensor, Scene, ShapeInfo};
-use crate::bsdf::{
-    conductor::Conductor, dielectric::Dielectric, diffuse::Diffuse, mirror::Mirror, Bsdf,
-};
+use crate::bsdf::Bsdf;
 use crate::geometry::{Geometry, Prim, Shape};
-use crate::input::{InputError, LightDesc, MaterialKind, SceneDesc, SensorsDesc, ShapeGeometry};
+use crate::input::{InputError, LightDesc, SceneDesc, SensorsDesc, ShapeGeometry};
 use crate::light::{
     area::AreaLight, directional::DirectionalLight, environment::Environment, point::PointLight,
     spot::SpotLight, Light, Lights,
@@ -51,26 +50,8 @@ fn shape_prims(g: &ShapeGeometry) -> Vec<Shape> {
 impl Scene {
     /// Build from validated scene and sensor descriptions.
     pub fn build(desc: &SceneDesc, sensors: &SensorsDesc) -> Result<Scene, InputError> {
-        let materials: Vec<Bsdf> = desc
-            .materials
-            .iter()
-            .map(|m| match &m.kind {
-                MaterialKind::Diffuse { reflectance } => Bsdf::Diffuse(Diffuse {
-                    reflectance: *reflectance,
-                }),
-                MaterialKind::Mirror { reflectance } => Bsdf::Mirror(Mirror {
-                    reflectance: *reflectance,
-                }),
-                MaterialKind::Dielectric { ior } => Bsdf::Dielectric(Dielectric { ior: *ior }),
-                MaterialKind::Conductor {
-                    roughness,
-                    reflectance,
-                } => Bsdf::Conductor(Conductor {
-                    roughness: *roughness,
-                    reflectance: *reflectance,
-                }),
-            })
-            .collect();
+        let materials: Vec<Bsdf> = desc.materials.iter().map(|m| bsdf_of(&m.kind)).collect();
+        let mut maps: Vec<_> = desc.materials.iter().map(|m| m.maps.clone()).collect();
         let mut prims = Vec::new();
         let mut shapes = Vec::new();
         let mut lights = Vec::new();
@@ -93,9 +74,13 @@ impl Scene {
                         field: format!("shapes[{i}]"),
                         message: "emitting shape has zero area".into(),
                     })?;
+                    let varying = emission_varying(
+                        desc.materials.get(s.material).and_then(|m| m.maps.as_ref()),
+                    );
                     lights.push(Light::Area(AreaLight {
                         shape: i as u32,
                         radiance,
+                        varying,
                         two_sided: s.two_sided,
                         first_prim: first,
                         prim_dist,
@@ -168,11 +153,15 @@ impl Scene {
             .iter()
             .map(|p| shapes[p.owner as usize].light)
             .collect();
-        let prim_material = prims
-            .iter()
-            .map(|p| shapes[p.owner as usize].material)
-            .collect();
-        let geometry = Geometry::new(prims);
+        let surfaces = surface_data(desc, &prims);
+        maps.resize(materials.len(), None);
+        let geometry = Geometry::with_surfaces(prims, surfaces);
+        let prim_material = material_codes(
+            geometry.prims(),
+            |owner| shapes[owner as usize].material,
+            &maps,
+            |p| geometry.is_smooth(p),
+        );
         let groups = sensors
             .sensors
             .iter()
@@ -212,6 +201,7 @@ impl Scene {
             geometry,
             shapes,
             materials,
+            maps,
             lights,
             sensors: groups,
             prim_light,

@@ -1,13 +1,15 @@
 //! The runtime scene: geometry in one BVH, materials, lights and sensor
 //! groups, built from the validated file descriptions of `crate::input`
 //! ([`build`], with the camera lenses of [`lens`] and the sensor groups of
-//! [`sensors`]), and loaded from files or texts ([`load`]); [`view`]
-//! says which pixels of a camera see an emitter directly (for previews).
+//! [`sensors`]), and loaded from files or texts ([`load`]); [`surface`]
+//! gives the BSDF at a point (textures, shading normals); [`view`] says
+//! which pixels of a camera see an emitter directly (for previews).
 
 pub mod build;
 mod lens;
 pub mod load;
 mod sensors;
+pub mod surface;
 mod view;
 
 pub use crate::input::InputError;
@@ -15,8 +17,10 @@ pub use load::{load_files, load_texts};
 
 use crate::bsdf::Bsdf;
 use crate::geometry::Geometry;
+use crate::input::MaterialMaps;
 use crate::light::Lights;
 use crate::sensor::SensorGroup;
+use std::sync::Arc;
 
 /// Where a scene shape's primitives sit in the geometry.
 #[derive(Clone, Debug)]
@@ -39,15 +43,20 @@ pub struct Scene {
     pub geometry: Geometry,
     /// Per scene shape (index = `Prim::owner`).
     pub shapes: Vec<ShapeInfo>,
-    /// Materials by index.
+    /// Materials by index (a textured material's at its textures' means;
+    /// [`Scene::bsdf_at`] gives the BSDF at a point).
     pub materials: Vec<Bsdf>,
+    /// Per material: how it varies over its surfaces (glTF textures and
+    /// cut-outs), if it does.
+    pub maps: Vec<Option<Arc<MaterialMaps>>>,
     /// Lights and their selection.
     pub lights: Lights,
     /// Sensor groups, in file order.
     pub sensors: Vec<SensorGroup>,
     /// Prim index → light index, for emitters hit by eye paths.
     pub(super) prim_light: Vec<Option<u32>>,
-    /// Prim index → material index.
+    /// Prim index → material index, with `surface::VARIES` set where the
+    /// BSDF varies over the primitive.
     pub(super) prim_material: Vec<u32>,
     /// What the glTF imports did not map, one line each (docs/gltf.md).
     pub warnings: Vec<String>,
@@ -63,6 +72,6 @@ impl Scene {
     /// The material of a primitive.
     #[inline]
     pub fn material_of_prim(&self, prim: u32) -> u32 {
-        self.prim_material[prim as usize]
+        self.prim_material[prim as usize] & !surface::VARIES
     }
 }

@@ -32,9 +32,15 @@ impl Scene {
                     return false;
                 };
                 match self.geometry.intersect(&Ray::new(cam.position, d.w), from) {
-                    Some(hit) => self
-                        .light_of_prim(hit.prim)
-                        .is_some_and(|l| self.lights.emitted(l, Some(hit.n), -d.w) > 0.0),
+                    Some(hit) => self.light_of_prim(hit.prim).is_some_and(|l| {
+                        let at = EndpointPoint {
+                            p: hit.p,
+                            n: Some(hit.n),
+                            prim: Some(hit.prim),
+                            pdf: 0.0,
+                        };
+                        self.lights.emitted(&self.geometry, l, &at, -d.w) > 0.0
+                    }),
                     None => self.lights.environment.is_some(),
                 }
             })

@@ -235,6 +235,11 @@ fn materials_lights_and_unmapped_features() {
         let mesh = b.mesh(&format!("mesh{m}"), &tri, None, Some(m));
         b.node(json!({ "mesh": mesh }));
     }
+    // The textured lamp's texture coordinates; vertex colours on the metal.
+    let uv = b.floats(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+    b.meshes[2]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(uv);
+    let colours = b.floats(&[[1.0, 1.0, 1.0]; 3]);
+    b.meshes[0]["primitives"][0]["attributes"]["COLOR_0"] = json!(colours);
     let nomat = b.mesh("plain", &tri, None, None);
     b.node(json!({ "name": "plain", "mesh": nomat }));
     let mut lines = b.mesh("lines", &tri[..2], None, None);
@@ -328,7 +333,7 @@ fn materials_lights_and_unmapped_features() {
     let w = s.warnings().join("\n");
     for phrase in [
         "extension KHR_materials_clearcoat is used but not mapped",
-        "material \"lamp\": baseColorTexture (images[0]) taken as its mean over the texels",
+        "meshes[0] (\"mesh0\").primitives[0]: vertex colours (COLOR_0) not mapped",
         "mode Lines is not mapped",
         "meshes not used by any node of the imported scene, not imported: unused",
         "no material: the glTF default material",

@@ -189,7 +189,7 @@ fn material_rules() {
     scene_err(r#"{ "materials": { "": { "type": "diffuse", "reflectance": 0 } } }"#, "materials[\"\"]", "must not be empty");
     scene_err(r#"{ "materials": { "my mat": { "type": "diffuse", "reflectance": 2 } } }"#, "materials[\"my mat\"].reflectance", "in [0, 1]");
     let s = scene_ok(&mat(r#"{ "type": "diffuse", "reflectance": 1 }"#));
-    assert_eq!(s.materials, vec![MaterialDesc { name: "white".into(), kind: MaterialKind::Diffuse { reflectance: 1.0 } }]);
+    assert_eq!(s.materials, vec![MaterialDesc { name: "white".into(), kind: MaterialKind::Diffuse { reflectance: 1.0 }, maps: None }]);
     // Defaults: mirror reflectance 1, dielectric ior 1.5, conductor reflectance 1.
     let kind = |m: &str| scene_ok(&mat(m)).materials[0].kind.clone();
     assert_eq!(kind(r#"{ "type": "mirror" }"#), MaterialKind::Mirror { reflectance: 1.0 });
@@ -273,7 +273,7 @@ fn rectangle_rules() {
     let expected = ShapeDesc {
         name: "r".into(),
         geometry: ShapeGeometry::Rectangle { center: DVec3::ZERO, u: v(0.5, 0.0, 0.0), v: v(0.0, -0.5, 0.0) },
-        material: 0, emission: None, two_sided: false,
+        material: 0, emission: None, two_sided: false, attributes: None,
     };
     assert_eq!(shape_ok(&rect("[0.5,0,0]", "[0,-0.5,0]")), expected);
     assert_eq!(expected.geometry.type_name(), "rectangle");
@@ -409,8 +409,8 @@ const REFERENCE_SENSORS: &str = r#"{
 #[test]
 #[rustfmt::skip]
 fn reference_example_scene() {
-    let shape = |name: &str, geometry, material, emission| ShapeDesc { name: name.into(), geometry, material, emission, two_sided: false };
-    let diffuse = |name: &str, reflectance| MaterialDesc { name: name.into(), kind: MaterialKind::Diffuse { reflectance } };
+    let shape = |name: &str, geometry, material, emission| ShapeDesc { name: name.into(), geometry, material, emission, two_sided: false, attributes: None };
+    let diffuse = |name: &str, reflectance| MaterialDesc { name: name.into(), kind: MaterialKind::Diffuse { reflectance }, maps: None };
     let expected = SceneDesc {
         file: SCENE.into(),
         // Materials come in name order (serde_json keeps object keys sorted).

@@ -140,7 +140,8 @@ fn inspect_without_sensors_names_the_gltf_cameras() {
     if let Some(roots) = b.scene.as_mut() {
         roots.push(n);
     }
-    b.materials[0]["alphaMode"] = "MASK".into();
+    b.materials[0]["alphaMode"] = "BLEND".into();
+    b.materials[0]["pbrMetallicRoughness"]["baseColorFactor"][3] = 0.6.into();
     let scene = scene_with(&[("box.gltf", b.embedded().as_bytes())], "box.gltf");
     let v = json(&["inspect", &scene, "--format", "json"]);
     let cams: Vec<&str> = v["cameras"]

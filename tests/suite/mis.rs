@@ -346,11 +346,7 @@ fn delta_weights_sum(heuristic: Heuristic) {
             with_delta += 1;
         }
         if x[1..n - 1].iter().any(|v| {
-            v.kind == Kind::Surface
-                && matches!(
-                    scene.materials[v.material as usize],
-                    radsense::bsdf::Bsdf::Conductor(_)
-                )
+            v.kind == Kind::Surface && matches!(v.bsdf.bsdf, radsense::bsdf::Bsdf::Conductor(_))
         }) {
             with_ggx += 1;
         }

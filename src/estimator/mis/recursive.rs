@@ -28,14 +28,16 @@ fn ratio(heuristic: Heuristic, num: f64, den: f64) -> f64 {
 /// nor j is a delta vertex.
 pub fn prepare(path: &mut [Vertex], endpoint_hittable: bool, heuristic: Heuristic) {
     let mut sum = if endpoint_hittable { 1.0 } else { 0.0 };
-    let mut prev: Option<Vertex> = None;
+    // The previous vertex's delta flag and densities (not the vertex: a
+    // copy of it would cost more than the sum).
+    let mut prev: Option<(bool, f64, f64)> = None;
     for v in path.iter_mut() {
-        if let Some(p) = prev {
-            let valid = !p.delta && !v.delta;
-            sum = f64::from(u8::from(valid)) + ratio(heuristic, p.pdf_rev, p.pdf_fwd) * sum;
+        if let Some((delta, pdf_rev, pdf_fwd)) = prev {
+            let valid = !delta && !v.delta;
+            sum = f64::from(u8::from(valid)) + ratio(heuristic, pdf_rev, pdf_fwd) * sum;
         }
         v.mis_sum = sum;
-        prev = Some(*v);
+        prev = Some((v.delta, v.pdf_rev, v.pdf_fwd));
     }
 }
 

@@ -3,9 +3,10 @@
 
 use std::path::Path;
 
+use crate::input::desc::VertexAttributes;
 use crate::input::limits::{length_problem, MAX_LENGTH};
 use base64::Engine as _;
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use gltf::Semantic;
 
 /// The bytes of every buffer: the GLB chunk, a `data:` URI or a file next
@@ -80,7 +81,12 @@ pub(crate) fn read_primitive(
     let pos = prim
         .get(&Semantic::Positions)
         .ok_or("has no POSITION attribute")?;
-    check_accessor(&pos, &[DataType::F32], Dimensions::Vec3, "POSITION")?;
+    check_accessor(
+        &pos,
+        &[(DataType::F32, false)],
+        Dimensions::Vec3,
+        "POSITION",
+    )?;
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
     let positions: Vec<DVec3> = reader
         .read_positions()
@@ -92,7 +98,11 @@ pub(crate) fn read_primitive(
     }
     let flat: Vec<u32> = match prim.indices() {
         Some(acc) => {
-            let types = [DataType::U8, DataType::U16, DataType::U32];
+            let types = [
+                (DataType::U8, false),
+                (DataType::U16, false),
+                (DataType::U32, false),
+            ];
             check_accessor(&acc, &types, Dimensions::Scalar, "indices")?;
             let ix: Vec<u32> = reader
                 .read_indices()
@@ -126,10 +136,83 @@ pub(crate) fn read_primitive(
     Ok((positions, tris))
 }
 
-/// Checks an accessor's type and layout so that reading it cannot fail.
+/// Reads the texture coordinate sets `sets` and the normals (if the
+/// primitive has them) of a primitive of `count` vertices, of a node
+/// whose transform has the linear part `linear` (normals take its inverse
+/// transpose and are normalised). `None` when there is neither. A set a
+/// material needs and the primitive lacks is an error.
+pub(crate) fn read_attributes(
+    prim: &gltf::Primitive<'_>,
+    buffers: &[Vec<u8>],
+    sets: &[u32],
+    count: usize,
+    linear: DMat3,
+) -> std::result::Result<Option<VertexAttributes>, String> {
+    use gltf::accessor::{DataType, Dimensions};
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.as_slice()));
+    let mut out = VertexAttributes::default();
+    for &set in sets {
+        let what = format!("TEXCOORD_{set}");
+        let acc = prim.get(&Semantic::TexCoords(set)).ok_or_else(|| {
+            format!("its material has a texture that is looked up with {what}, which the primitive does not have")
+        })?;
+        let types = [
+            (DataType::F32, false),
+            (DataType::U8, true),
+            (DataType::U16, true),
+        ];
+        check_accessor(&acc, &types, Dimensions::Vec2, &what)?;
+        let uv: Vec<[f32; 2]> = reader
+            .read_tex_coords(set)
+            .ok_or_else(|| format!("{what}: accessor data lies outside its buffer view or buffer"))?
+            .into_f32()
+            .collect();
+        if uv.len() != count {
+            return Err(format!("{what}: {} values for {count} vertices", uv.len()));
+        }
+        if let Some(k) = uv
+            .iter()
+            .position(|c| !(c[0].is_finite() && c[1].is_finite()))
+        {
+            return Err(format!("{what}: the value of vertex {k} is not finite"));
+        }
+        let k = set as usize;
+        if out.uv.len() <= k {
+            out.uv.resize(k + 1, Vec::new());
+        }
+        out.uv[k] = uv;
+    }
+    if let Some(acc) = prim.get(&Semantic::Normals) {
+        check_accessor(&acc, &[(DataType::F32, false)], Dimensions::Vec3, "NORMAL")?;
+        let normal_matrix = linear.inverse().transpose();
+        let normals: Vec<DVec3> = reader
+            .read_normals()
+            .ok_or("NORMAL: accessor data lies outside its buffer view or buffer")?
+            .map(|n| normal_matrix * DVec3::new(n[0].into(), n[1].into(), n[2].into()))
+            .collect();
+        if normals.len() != count {
+            return Err(format!(
+                "NORMAL: {} values for {count} vertices",
+                normals.len()
+            ));
+        }
+        out.normals = Vec::with_capacity(count);
+        for (k, n) in normals.iter().enumerate() {
+            let unit = n.try_normalize().ok_or_else(|| {
+                format!("NORMAL: the normal of vertex {k} is {n}, not a direction")
+            })?;
+            out.normals.push(unit);
+        }
+    }
+    Ok((!out.uv.is_empty() || !out.normals.is_empty()).then_some(out))
+}
+
+/// Checks an accessor's type and layout so that reading it cannot fail:
+/// its component type must be one of `types` with the given
+/// `normalized` flag.
 fn check_accessor(
     acc: &gltf::Accessor<'_>,
-    types: &[gltf::accessor::DataType],
+    types: &[(gltf::accessor::DataType, bool)],
     dims: gltf::accessor::Dimensions,
     what: &str,
 ) -> std::result::Result<(), String> {
@@ -139,12 +222,17 @@ fn check_accessor(
             "{what}: accessors[{index}] is sparse (not supported)"
         ));
     }
-    if !types.contains(&acc.data_type()) || acc.dimensions() != dims || acc.normalized() {
+    if !types.contains(&(acc.data_type(), acc.normalized())) || acc.dimensions() != dims {
+        let allowed: Vec<String> = types
+            .iter()
+            .map(|(t, n)| format!("{t:?}{}", if *n { " normalized" } else { "" }))
+            .collect();
         return Err(format!(
-            "{what}: accessors[{index}] is {:?} {:?}{}, expected {dims:?} of {types:?}",
+            "{what}: accessors[{index}] is {:?} {:?}{}, expected {dims:?} of {}",
             acc.dimensions(),
             acc.data_type(),
-            if acc.normalized() { " normalized" } else { "" }
+            if acc.normalized() { " normalized" } else { "" },
+            allowed.join(", ")
         ));
     }
     let Some(view) = acc.view() else {

@@ -4,9 +4,11 @@
 //! - A colour becomes one number by its luminance,
 //!   Y = 0.2126 R + 0.7152 G + 0.0722 B (Rec. 709 / sRGB primaries, linear).
 //! - `baseColorTexture`, `metallicRoughnessTexture` and `emissiveTexture`
-//!   multiply their factors by their mean over the texels (linear, after
-//!   sRGB decoding for colours; [`super::texture`]): the material is the
-//!   texture's average, and a warning says that its variation is not mapped.
+//!   become maps of the material's parameters, sampled at the hit point's
+//!   texture coordinates (linear, after sRGB decoding for colours,
+//!   multiplied by their factors; [`super::texture`]); the metallic
+//!   threshold applies at every point ([`metallic_roughness`]).
+//! - `alphaMode` `MASK` (and `BLEND`, approximated) makes a cut-out.
 //! - `emissiveFactor` × `KHR_materials_emissive_strength` (luminance) is
 //!   taken as the Lambertian radiance L_e \[W m⁻² sr⁻¹\] of the front side
 //!   (both sides for a `doubleSided` material).
@@ -21,9 +23,9 @@ use gltf::khr_lights_punctual::Kind;
 use gltf::material::AlphaMode;
 
 use super::label;
-use super::texture::{Mean, Textures};
+use super::texture::Textures;
 use crate::input::desc::GltfCamera;
-use crate::input::desc::{LightDesc, MaterialDesc, MaterialKind};
+use crate::input::desc::{LightDesc, MaterialDesc, MaterialKind, MaterialMaps, TextureRef};
 use crate::input::json::quote;
 
 /// Luminous efficacy used to turn glTF's lumens into watts \[lm W⁻¹\].
@@ -81,12 +83,20 @@ pub(crate) fn materials(
             name = format!("{name}#{}", out.materials.len());
             names.insert(name.clone());
         }
-        let (kind, emission, notes) =
-            material(&m, textures).map_err(|e| format!("material {}: {e}", quote(&base)))?;
+        let MaterialMapping {
+            kind,
+            maps,
+            emission,
+            notes,
+        } = material(&m, textures).map_err(|e| format!("material {}: {e}", quote(&base)))?;
         if !notes.is_empty() {
             warnings.push(format!("material {}: {}", quote(&base), notes.join("; ")));
         }
-        out.materials.push(MaterialDesc { name, kind });
+        out.materials.push(MaterialDesc {
+            name,
+            kind,
+            maps: maps.map(std::sync::Arc::new),
+        });
         let index = m.index().unwrap_or(0);
         out.sources.push(match m.name() {
             Some(n) => format!("materials[{index}] {}", quote(n)),
@@ -103,6 +113,7 @@ pub(crate) fn materials(
             roughness: 1.0,
             reflectance: 1.0,
         },
+        maps: None,
     });
     out.two_sided.push(false);
     out.emission.push(None);
@@ -110,128 +121,150 @@ pub(crate) fn materials(
     Ok(out)
 }
 
-/// The mean of texture `info` (sRGB-decoded for colours), with a note
-/// that its variation is not mapped; `None` without a texture.
-fn texture_mean(
+/// The material at one point of a glTF metallic-roughness material in a
+/// single-band scene: a conductor where `metallic` ≥ [`METALLIC_THRESHOLD`]
+/// (F0 = the base colour's luminance `y`, `roughness` perceptual), else a
+/// smooth dielectric of index `ior` if the material transmits, else
+/// diffuse with reflectance `y` (`y` and `roughness` clamped to [0, 1]).
+/// The import applies it at the textures' means, the scene at every point
+/// a textured material is hit.
+pub fn metallic_roughness(y: f64, metallic: f64, roughness: f64, ior: Option<f64>) -> MaterialKind {
+    let y = y.clamp(0.0, 1.0);
+    if metallic >= METALLIC_THRESHOLD {
+        MaterialKind::Conductor {
+            roughness: roughness.clamp(0.0, 1.0),
+            reflectance: y,
+        }
+    } else if let Some(ior) = ior {
+        MaterialKind::Dielectric { ior }
+    } else {
+        MaterialKind::Diffuse { reflectance: y }
+    }
+}
+
+/// One material: its kind (at the textures' means), how it varies, its
+/// emitted radiance (the mean, for the light's power), and what was not
+/// mapped.
+struct MaterialMapping {
+    kind: MaterialKind,
+    maps: Option<MaterialMaps>,
+    emission: Option<f64>,
+    notes: Vec<String>,
+}
+
+/// The texture of `info` as a map through `reduce` (see
+/// [`Textures::map`]); `None` without a texture.
+fn texture_map(
     info: Option<gltf::texture::Info<'_>>,
     what: &str,
     srgb: bool,
     textures: &mut Textures<'_>,
-    notes: &mut Vec<String>,
-) -> Result<Option<Mean>, String> {
-    let Some(info) = info else {
-        return Ok(None);
-    };
-    let image = info.texture().source();
-    let mean = textures
-        .mean(&image, srgb)
-        .map_err(|e| format!("{what}: {e}"))?;
-    notes.push(format!(
-        "{what} (images[{}]) taken as its mean over the texels, linear ({:.4}, {:.4}, {:.4}, alpha {:.4}): its variation over the surface is not mapped",
-        image.index(),
-        mean[0],
-        mean[1],
-        mean[2],
-        mean[3]
-    ));
-    Ok(Some(mean))
+    reduce: impl Fn([f64; 4]) -> [f64; 2],
+) -> Result<Option<TextureRef>, String> {
+    info.map(|info| textures.map(&info, srgb, reduce))
+        .transpose()
+        .map_err(|e| format!("{what}: {e}"))
 }
 
-/// One material: its kind, its emitted radiance, and what was not mapped.
-type MaterialMapping = (MaterialKind, Option<f64>, Vec<String>);
-
-/// One material: its kind, its emitted radiance, and what was not mapped.
+/// One material (docs/gltf.md, "Materials" and "Textures").
 fn material(
     m: &gltf::Material<'_>,
     textures: &mut Textures<'_>,
 ) -> Result<MaterialMapping, String> {
     let mut notes = Vec::new();
     let pbr = m.pbr_metallic_roughness();
-    let mut base = pbr.base_color_factor().map(f64::from);
-    let base_tex = texture_mean(
+    let base_factor = pbr.base_color_factor().map(f64::from);
+    let y_factor = |c: [f64; 4]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    let base = texture_map(
         pbr.base_color_texture(),
         "baseColorTexture",
         true,
         textures,
-        &mut notes,
+        |t| {
+            let c = [0, 1, 2, 3].map(|k| base_factor[k] * t[k]);
+            [y_factor(c), c[3]]
+        },
     )?;
-    if let Some(t) = base_tex {
-        for c in 0..4 {
-            base[c] *= t[c];
-        }
-    }
-    let color = (0.2126 * base[0] + 0.7152 * base[1] + 0.0722 * base[2]).clamp(0.0, 1.0);
-    let mut metallic = f64::from(pbr.metallic_factor());
-    let mut roughness = f64::from(pbr.roughness_factor());
+    let base_constant = [y_factor(base_factor), base_factor[3]];
+    let metallic = f64::from(pbr.metallic_factor());
+    let roughness = f64::from(pbr.roughness_factor());
     // glTF: roughness in G, metalness in B, linear.
-    let mr = texture_mean(
+    let metal_rough = texture_map(
         pbr.metallic_roughness_texture(),
         "metallicRoughnessTexture",
         false,
         textures,
-        &mut notes,
+        |t| [roughness * t[1], metallic * t[2]],
     )?;
-    if let Some(t) = mr {
-        roughness *= t[1];
-        metallic *= t[2];
-    }
-    let roughness = roughness.clamp(0.0, 1.0);
+    let metal_rough_constant = [roughness, metallic];
+    let mean = |t: &Option<TextureRef>, constant: [f64; 2]| {
+        t.as_ref().map_or(constant, |t| t.texture.mean())
+    };
+    let [y, _] = mean(&base, base_constant);
+    let [rough, metal] = mean(&metal_rough, metal_rough_constant);
     let transmission = m
         .transmission()
         .map_or(0.0, |t| f64::from(t.transmission_factor()));
-    let kind = if metallic >= METALLIC_THRESHOLD {
-        if metallic < 1.0 {
-            notes.push(format!("metallicFactor {metallic} taken as 1 (conductor)"));
-        }
-        if transmission > 0.0 {
-            notes.push("KHR_materials_transmission ignored on a metal".into());
-        }
-        MaterialKind::Conductor {
-            roughness,
-            reflectance: color,
-        }
-    } else {
-        if metallic > 0.0 {
-            notes.push(format!("metallicFactor {metallic} taken as 0"));
-        }
-        if transmission > 0.0 {
-            if transmission < 1.0 {
-                notes.push(format!(
-                    "transmissionFactor {transmission} taken as 1 (smooth dielectric)"
-                ));
-            }
-            if roughness > 0.0 {
-                notes.push(format!(
-                    "roughnessFactor {roughness} not mapped (smooth dielectric)"
-                ));
-            }
-            MaterialKind::Dielectric {
-                ior: f64::from(m.ior().unwrap_or(1.5)),
-            }
+    let ior = (transmission > 0.0).then(|| f64::from(m.ior().unwrap_or(1.5)));
+    if metal_rough.is_none() && metal > 0.0 && metal < 1.0 {
+        notes.push(if metal >= METALLIC_THRESHOLD {
+            format!("metallicFactor {metal} taken as 1 (conductor)")
         } else {
-            MaterialKind::Diffuse { reflectance: color }
-        }
-    };
-    let strength = f64::from(m.emissive_strength().unwrap_or(1.0));
-    let mut emissive = m.emissive_factor().map(f64::from);
-    let em_tex = texture_mean(
-        m.emissive_texture(),
-        "emissiveTexture",
-        true,
-        textures,
-        &mut notes,
-    )?;
-    if let Some(t) = em_tex {
-        for c in 0..3 {
-            emissive[c] *= t[c];
-        }
+            format!("metallicFactor {metal} taken as 0")
+        });
     }
-    let radiance = (0.2126 * emissive[0] + 0.7152 * emissive[1] + 0.0722 * emissive[2]) * strength;
-    let emission = (radiance.is_finite() && radiance > 0.0).then_some(radiance);
+    if metal_rough.is_some() {
+        notes.push(format!(
+            "metallicRoughnessTexture: metallic varies (mean {metal:.4}): a conductor where it is ≥ {METALLIC_THRESHOLD}, {} elsewhere",
+            if ior.is_some() { "a dielectric" } else { "diffuse" }
+        ));
+    }
+    if transmission > 0.0 && metal < METALLIC_THRESHOLD {
+        if transmission < 1.0 {
+            notes.push(format!(
+                "transmissionFactor {transmission} taken as 1 (smooth dielectric)"
+            ));
+        }
+        if rough > 0.0 {
+            notes.push(format!(
+                "roughnessFactor {rough} not mapped (smooth dielectric)"
+            ));
+        }
+    } else if transmission > 0.0 && metal_rough.is_none() {
+        notes.push("KHR_materials_transmission ignored on a metal".into());
+    }
+    let kind = metallic_roughness(y, metal, rough, ior);
+    let strength = f64::from(m.emissive_strength().unwrap_or(1.0));
+    let emissive_factor = m.emissive_factor().map(f64::from);
+    let emissive = if emissive_factor.iter().any(|&e| e > 0.0) && strength > 0.0 {
+        texture_map(
+            m.emissive_texture(),
+            "emissiveTexture",
+            true,
+            textures,
+            |t| {
+                let c = [0, 1, 2].map(|k| emissive_factor[k] * t[k]);
+                [
+                    strength * (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]),
+                    0.0,
+                ]
+            },
+        )?
+    } else {
+        None
+    };
+    let emission_constant = strength
+        * (0.2126 * emissive_factor[0] + 0.7152 * emissive_factor[1] + 0.0722 * emissive_factor[2]);
+    let radiance = mean(&emissive, [emission_constant, 0.0])[0];
+    let mut emission = (radiance.is_finite() && radiance > 0.0).then_some(radiance);
+    let cut = cut_out(m, &base, base_constant[1], &mut notes);
+    if cut.is_some_and(|(_, invisible)| invisible) {
+        emission = None;
+    }
+    let alpha_cutoff = cut.map(|(cutoff, _)| cutoff);
     let unmapped = [
         ("normalTexture", m.normal_texture().is_some()),
         ("occlusionTexture", m.occlusion_texture().is_some()),
-        ("emissiveTexture", m.emissive_texture().is_some()),
         (
             "transmissionTexture",
             m.transmission()
@@ -243,19 +276,71 @@ fn material(
             notes.push(format!("{what} not mapped"));
         }
     }
-    if m.alpha_mode() != AlphaMode::Opaque || base[3] < 1.0 {
-        notes.push(format!(
-            "alpha (alphaMode {:?}, mean alpha {:.4}) not mapped: opaque",
-            m.alpha_mode(),
-            base[3]
-        ));
-    }
     if let Some(ext) = m.extensions() {
         for key in ext.keys() {
             notes.push(format!("extension {key} not mapped"));
         }
     }
-    Ok((kind, emission, notes))
+    let maps = MaterialMaps {
+        base,
+        base_constant,
+        metal_rough,
+        metal_rough_constant,
+        dielectric_ior: ior,
+        emissive,
+        alpha_cutoff,
+    };
+    let varies = maps.base.is_some()
+        || maps.metal_rough.is_some()
+        || maps.emissive.is_some()
+        || maps.alpha_cutoff.is_some();
+    Ok(MaterialMapping {
+        kind,
+        maps: varies.then_some(maps),
+        emission,
+        notes,
+    })
+}
+
+/// The alpha cutoff of a material's cut-out and whether nothing of the
+/// surface is left, or `None` where it is opaque (`OPAQUE`, or an alpha
+/// that is at least the cutoff everywhere); `BLEND` is approximated as a
+/// cut-out at 0.5, with a note.
+fn cut_out(
+    m: &gltf::Material<'_>,
+    base: &Option<TextureRef>,
+    alpha_factor: f64,
+    notes: &mut Vec<String>,
+) -> Option<(f64, bool)> {
+    // The least and largest alpha anywhere: a bilinear mix of texels
+    // stays between them.
+    let (lo, hi) = match base {
+        Some(t) => t.texture.range(1),
+        None => (alpha_factor, alpha_factor),
+    };
+    let cutoff = match m.alpha_mode() {
+        AlphaMode::Opaque => return None,
+        AlphaMode::Mask => f64::from(m.alpha_cutoff().unwrap_or(0.5)),
+        AlphaMode::Blend => {
+            if lo < 1.0 {
+                notes.push(
+                    "alphaMode BLEND approximated as a cut-out (MASK with alphaCutoff 0.5): rays pass where alpha < 0.5 and are not attenuated elsewhere"
+                        .into(),
+                );
+            }
+            0.5
+        }
+    };
+    if lo >= cutoff {
+        return None;
+    }
+    let invisible = hi < cutoff;
+    if invisible {
+        notes.push(format!(
+            "alpha is below alphaCutoff {cutoff} everywhere: the surface is invisible"
+        ));
+    }
+    Some((cutoff, invisible))
 }
 
 /// A node's punctual light in scene units, or `None` (with a warning) if it

@@ -27,7 +27,7 @@ mod validate;
 
 use crate::input::desc::{GltfImport, LightDesc, MaterialDesc, ShapeDesc, ShapeGeometry};
 use crate::input::json::{quote, Obj, Result};
-use data::{check_triangles, load_buffers, read_primitive};
+use data::{check_triangles, load_buffers, read_attributes, read_primitive};
 use map::Mapped;
 
 /// One import, before it is merged into the scene description.
@@ -296,7 +296,20 @@ impl Walker<'_> {
                     "{what}: no material: the glTF default material (white metal, roughness 1) is used"
                 ));
             }
+            if prim.get(&gltf::Semantic::Colors(0)).is_some() {
+                self.warnings
+                    .push(format!("{what}: vertex colours (COLOR_0) not mapped"));
+            }
             let m = self.mapped.of_primitive(prim.material().index());
+            let mut sets: Vec<u32> = self.mapped.materials[m]
+                .maps
+                .as_ref()
+                .map_or(Vec::new(), |maps| maps.uv_sets().collect());
+            sets.sort_unstable();
+            sets.dedup();
+            let attributes = read_attributes(&prim, self.buffers, &sets, positions.len(), linear)
+                .map_err(|e| format!("{what}: {e}"))?
+                .map(Box::new);
             let name = if many {
                 self.shape_name(&format!("{base}/{}", prim.index()))
             } else {
@@ -308,6 +321,7 @@ impl Walker<'_> {
                 material: self.material_base + m,
                 emission: self.mapped.emission[m],
                 two_sided: self.mapped.two_sided[m],
+                attributes,
             });
         }
         Ok(())

@@ -1,25 +1,27 @@
 //! glTF textures for the material mapping (docs/gltf.md, "Textures"): the
 //! images of `baseColorTexture`, `metallicRoughnessTexture` and
 //! `emissiveTexture`, read from a buffer view, a `data:` URI or a file
-//! beside the glTF file, and decoded (PNG and JPEG, the `image` crate).
+//! beside the glTF file, decoded once (PNG and JPEG, the `image` crate),
+//! and turned into the two-channel [`Texture`]s a material looks up at a
+//! point's texture coordinates, with their samplers' wrap modes and
+//! filter.
 //!
-//! The single-band scene takes each texture by its **mean over the
-//! texels**: colours decoded from sRGB to linear first (glTF: base colour
-//! and emissive textures are sRGB, metallic-roughness linear), then
-//! averaged per channel. The mean of a texture times its factor is the
-//! mean of the product (the factor is constant), so a material whose
-//! texture varies takes its average, not the default of its factor: a
-//! wooden barrel whose metallic channel is 0 stays diffuse instead of
-//! becoming chrome. The variation over the surface is not mapped (a
-//! warning says so). A texture that is missing, undecodable or a Git LFS
-//! pointer is an error naming the image and the file.
+//! Colour textures (base colour, emissive) are sRGB-encoded and decoded
+//! to linear first, as glTF specifies; metallic-roughness and alpha are
+//! linear. Each texel is then multiplied by its factor and reduced to
+//! what the single-band material needs (the caller's function: a
+//! luminance and an alpha, a roughness and a metalness), so a lookup at
+//! run time is the parameter itself. A texture that is missing,
+//! undecodable or a Git LFS pointer is an error naming the image and the
+//! file.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use base64::Engine as _;
 
-/// Per-channel means of a decoded texture, in [0, 1]: linear RGBA.
-pub(crate) type Mean = [f64; 4];
+use crate::input::desc::TextureRef;
+use crate::texture::{Filter, Texture, Wrap};
 
 /// The sRGB decoding curve (IEC 61966-2-1) of an encoded value in [0, 1].
 pub fn srgb_to_linear(c: f64) -> f64 {
@@ -30,12 +32,19 @@ pub fn srgb_to_linear(c: f64) -> f64 {
     }
 }
 
-/// The images of one glTF file, decoded on first use.
+/// A decoded image: its size and its texels as encoded, RGBA in [0, 1].
+struct Decoded {
+    width: u32,
+    height: u32,
+    texels: Vec<[f32; 4]>,
+}
+
+/// The images of one glTF file, each decoded on first use and kept for
+/// the import.
 pub(crate) struct Textures<'a> {
     buffers: &'a [Vec<u8>],
     dir: &'a Path,
-    /// Per image: its texels as RGBA in [0, 1], once decoded.
-    decoded: Vec<Option<Vec<[f32; 4]>>>,
+    decoded: Vec<Option<Decoded>>,
 }
 
 impl<'a> Textures<'a> {
@@ -45,7 +54,7 @@ impl<'a> Textures<'a> {
         Textures {
             buffers,
             dir,
-            decoded: vec![None; document.images().len()],
+            decoded: document.images().map(|_| None).collect(),
         }
     }
 
@@ -84,36 +93,99 @@ impl<'a> Textures<'a> {
         }
     }
 
-    /// The per-channel mean of `image`, sRGB-decoded in R, G and B when
-    /// `srgb` (colour textures); alpha is always linear.
-    pub(crate) fn mean(&mut self, image: &gltf::Image<'_>, srgb: bool) -> Result<Mean, String> {
+    /// The name of `image` in messages: `images[k]`, with its name.
+    pub(crate) fn label(image: &gltf::Image<'_>) -> String {
         let k = image.index();
-        let what = match image.name() {
+        match image.name() {
             Some(n) => format!("images[{k}] {}", crate::input::json::quote(n)),
             None => format!("images[{k}]"),
-        };
+        }
+    }
+
+    /// Decodes `image` unless it already is.
+    fn decode(&mut self, image: &gltf::Image<'_>) -> Result<&Decoded, String> {
+        let k = image.index();
+        let what = Self::label(image);
         if self.decoded.get(k).is_some_and(Option::is_none) {
             let bytes = self.bytes(image, &what)?;
             super::lfs::check(&bytes, &what)?;
             let img = image::load_from_memory(&bytes)
                 .map_err(|e| format!("{what}: cannot decode the image: {e}"))?
                 .into_rgba32f();
-            self.decoded[k] = Some(img.pixels().map(|p| p.0).collect());
-        }
-        let Some(Some(texels)) = self.decoded.get(k) else {
-            return Err(format!("{what}: no such image"));
-        };
-        if texels.is_empty() {
-            return Err(format!("{what}: the image has no pixels"));
-        }
-        let mut sum = [0.0f64; 4];
-        for t in texels {
-            for c in 0..4 {
-                let v = f64::from(t[c]).clamp(0.0, 1.0);
-                sum[c] += if srgb && c < 3 { srgb_to_linear(v) } else { v };
+            let (width, height) = img.dimensions();
+            if width == 0 || height == 0 {
+                return Err(format!("{what}: the image has no pixels"));
             }
+            self.decoded[k] = Some(Decoded {
+                width,
+                height,
+                texels: img.pixels().map(|p| p.0).collect(),
+            });
         }
-        Ok(sum.map(|s| s / texels.len() as f64))
+        match self.decoded.get(k) {
+            Some(Some(d)) => Ok(d),
+            _ => Err(format!("{what}: no such image")),
+        }
+    }
+
+    /// The texture of `info` as a two-channel map: each texel's linear
+    /// RGBA (R, G, B sRGB-decoded when `srgb`; alpha always linear),
+    /// clamped to [0, 1], through `reduce`; with the texture's sampler and
+    /// the `TEXCOORD_n` set `info` names.
+    pub(crate) fn map(
+        &mut self,
+        info: &gltf::texture::Info<'_>,
+        srgb: bool,
+        reduce: impl Fn([f64; 4]) -> [f64; 2],
+    ) -> Result<TextureRef, String> {
+        let texture = info.texture();
+        let image = texture.source();
+        let source = Self::label(&image);
+        let d = self.decode(&image)?;
+        let decode = |c: f32, colour: bool| {
+            let v = f64::from(c).clamp(0.0, 1.0);
+            if colour && srgb {
+                srgb_to_linear(v)
+            } else {
+                v
+            }
+        };
+        let texels = d
+            .texels
+            .iter()
+            .map(|t| {
+                let rgba = [
+                    decode(t[0], true),
+                    decode(t[1], true),
+                    decode(t[2], true),
+                    decode(t[3], false),
+                ];
+                reduce(rgba).map(|x| x as f32)
+            })
+            .collect();
+        let sampler = texture.sampler();
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        };
+        let filter = match sampler.mag_filter() {
+            Some(gltf::texture::MagFilter::Nearest) => Filter::Nearest,
+            _ => Filter::Linear,
+        };
+        let texture = Texture::new(
+            d.width,
+            d.height,
+            texels,
+            [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())],
+            filter,
+        )
+        .ok_or_else(|| format!("{source}: the image has no pixels"))?;
+        Ok(TextureRef {
+            texture: Arc::new(texture),
+            uv_set: info.tex_coord(),
+            source,
+        })
     }
 }
 

@@ -93,6 +93,34 @@ impl Builder {
         self.meshes.len() - 1
     }
 
+    /// An f32 accessor of VEC2 or VEC3 (`TEXCOORD_n`, `NORMAL`).
+    pub fn floats<const N: usize>(&mut self, v: &[[f32; N]]) -> usize {
+        let bytes: Vec<u8> = v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+        let view = self.push_view(&bytes, 34962);
+        let ty = if N == 2 { "VEC2" } else { "VEC3" };
+        self.accessors.push(
+            json!({ "bufferView": view, "componentType": 5126, "count": v.len(), "type": ty }),
+        );
+        self.accessors.len() - 1
+    }
+
+    /// A mesh of one indexed triangle primitive with further attributes
+    /// (`("TEXCOORD_0", accessor)`, …); returns the mesh index.
+    pub fn mesh_with(
+        &mut self,
+        name: &str,
+        p: &[[f32; 3]],
+        ix: &[u32],
+        material: Option<usize>,
+        attributes: &[(&str, usize)],
+    ) -> usize {
+        let m = self.mesh(name, p, Some(ix), material);
+        for (k, a) in attributes {
+            self.meshes[m]["primitives"][0]["attributes"][*k] = json!(a);
+        }
+        m
+    }
+
     /// A quad p0 p1 p2 p3 (front by the winding) as an indexed mesh.
     pub fn quad(&mut self, name: &str, q: [[f32; 3]; 4], material: usize) -> usize {
         self.mesh(name, &q, Some(&[0, 1, 2, 0, 2, 3]), Some(material))
