@@ -20,6 +20,8 @@ mod fuzz;
 mod geometry;
 mod gltf;
 mod gltf_errors;
+mod gltf_normals;
+mod gltf_surfaces;
 mod gltf_textures;
 mod gltf_transport;
 mod input_errors;

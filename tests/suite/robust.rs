@@ -454,8 +454,9 @@ fn a_time_budget_holds_on_a_megapixel_camera() {
 }
 
 /// glTF files: an out-of-range POSITION accessor (a panic in gltf-json's
-/// mesh.rs:151), asset version 1.0, a negative KHR_materials_ior and
-/// exponential instancing each give a clean error naming the file.
+/// mesh.rs:151), a NORMAL accessor of the wrong type, asset version 1.0,
+/// a negative KHR_materials_ior and exponential instancing each give a
+/// clean error naming the file.
 #[test]
 fn gltf_errors_are_clean() {
     let base: serde_json::Value = serde_json::from_str(
@@ -473,6 +474,11 @@ fn gltf_errors_are_clean() {
     let n = g["accessors"].as_array().map_or(0, Vec::len);
     g["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = n.into();
     cases.push((g, "POSITION"));
+    // A NORMAL attribute that names the index accessor (SCALAR u16).
+    let mut g = base.clone();
+    let indices = g["meshes"][0]["primitives"][0]["indices"].clone();
+    g["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = indices;
+    cases.push((g, "NORMAL: accessors"));
     let mut g = base.clone();
     g["asset"]["version"] = "1.0".into();
     cases.push((g, "asset.version"));
