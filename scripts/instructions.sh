@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Instructions per sample, counted by callgrind (repeatable, unlike time):
-# the run loop only (`radsense::run::run_observed`, which `run::run` and the
-# command line both call; RUN_FN=radsense::run::run for builds before it),
+# the run loop only (`radsense::run::run_state`, which `run::run`, resumed runs,
+# shards and the command line all call; RUN_FN=radsense::run::run_observed for
+# builds before it, RUN_FN=radsense::run::run before that),
 # one thread.
 #   scripts/instructions.sh [BINARY]   (default: target/release/radsense)
 # Cases: the 128 × 128 Cornell-box camera at max depth 5, 4 samples per
@@ -10,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-target/release/radsense}
-run_fn=${RUN_FN:-radsense::run::run_observed}
+run_fn=${RUN_FN:-radsense::run::run_state}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() { # name samples args...

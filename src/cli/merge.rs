@@ -42,22 +42,29 @@ fn embedded(name: &str) -> bool {
 }
 
 pub(super) fn cmd_merge(a: MergeArgs) -> Result<(), Failure> {
-    let mut parts = Vec::with_capacity(a.parts.len());
+    // Every part's header first; the parts are read whole one at a time
+    // (the merge holds the result and one part).
+    let open = |p: &Path| {
+        std::fs::File::open(p)
+            .map(std::io::BufReader::new)
+            .map_err(|e| format!("cannot read the part: {e}"))
+    };
+    let mut headers = Vec::with_capacity(a.parts.len());
     for p in &a.parts {
         let shown = p.display().to_string();
-        let file = std::fs::File::open(p)
-            .map_err(|e| usage(format!("{shown}: cannot read the part: {e}")))?;
-        let loaded = checkpoint::read(&mut std::io::BufReader::new(file))
+        let h = open(p)
+            .and_then(|mut f| checkpoint::read_header(&mut f))
             .map_err(|e| usage(format!("{shown}: {e}")))?;
-        parts.push((shown, loaded));
+        headers.push((shown, h));
     }
-    if parts.is_empty() {
+    if headers.is_empty() {
         return Err(usage("merge: no parts".into()));
     }
-    let h0 = parts[0].1.header.clone();
-    if h0.shard.is_none() {
-        // The part checks say it in full; before the scene is loaded.
-        shard::check_parts(&[(parts[0].0.as_str(), &h0)]).map_err(usage)?;
+    let h0 = headers[0].1.clone();
+    {
+        let refs: Vec<(&str, &checkpoint::Header)> =
+            headers.iter().map(|(n, h)| (n.as_str(), h)).collect();
+        shard::check_parts(&refs).map_err(usage)?;
     }
     // The scene, as the shards read it (paths relative to the working
     // directory), unchanged since.
@@ -76,7 +83,7 @@ pub(super) fn cmd_merge(a: MergeArgs) -> Result<(), Failure> {
     if let Some(d) = crate::run::inputs::difference(&h0.inputs, &inputs) {
         return Err(usage(format!(
             "{}: the parts cannot be merged against today's files: {d}",
-            parts[0].0
+            headers[0].0
         )));
     }
     for w in &scene.warnings {
@@ -99,7 +106,10 @@ pub(super) fn cmd_merge(a: MergeArgs) -> Result<(), Failure> {
         previews.as_deref(),
     )?;
     let look = a.views.check(&scene)?;
-    let (settings, merged) = shard::merge_parts(parts, &scene).map_err(usage)?;
+    let (settings, merged) = shard::merge_with(&headers, &scene, &mut |i| {
+        open(&a.parts[i]).and_then(|mut f| checkpoint::read(&mut f))
+    })
+    .map_err(usage)?;
     let result = crate::run::finish(&scene, &settings, merged);
     let loaded = Loaded {
         scene,

@@ -396,12 +396,17 @@ pub struct Loaded {
     pub state: State,
 }
 
-/// Read a state file from `r`; the error says what is wrong with it.
-pub fn read(r: &mut dyn Read) -> Result<Loaded, String> {
+/// Read the header of a state file from `r` (the rest is not read: a
+/// merge checks every part's header before it reads any part whole).
+pub fn read_header(r: &mut dyn Read) -> Result<Header, String> {
     let mut r = Reading {
         inner: r,
         hash: Hasher::new(0),
     };
+    header_of(&mut r)
+}
+
+fn header_of(r: &mut Reading<&mut dyn Read>) -> Result<Header, String> {
     let mut magic = [0u8; 16];
     r.exact(&mut magic)
         .map_err(|_| "not a radsense state file (too short)".to_string())?;
@@ -430,8 +435,16 @@ pub fn read(r: &mut dyn Read) -> Result<Loaded, String> {
             version.unwrap_or(0)
         ));
     }
-    let header: Header =
-        serde_json::from_slice(&json).map_err(|e| format!("its header is damaged: {e}"))?;
+    serde_json::from_slice(&json).map_err(|e| format!("its header is damaged: {e}"))
+}
+
+/// Read a state file from `r`; the error says what is wrong with it.
+pub fn read(r: &mut dyn Read) -> Result<Loaded, String> {
+    let mut r = Reading {
+        inner: r,
+        hash: Hasher::new(0),
+    };
+    let header = header_of(&mut r)?;
     let mut groups = Vec::with_capacity(header.groups.len());
     for (gi, g) in header.groups.iter().enumerate() {
         let bins = usize::try_from(g.bins).map_err(|_| format!("groups[{gi}]: too many bins"))?;

@@ -110,134 +110,182 @@ pub struct Part<'a> {
     pub state: &'a State,
 }
 
-/// Merge the states of shards that together hold every replicate of every
-/// group once, into the state of the single run. The parts must be of the
-/// same run (checked by the caller); here: each replicate held exactly
-/// once, every part complete. The error names the part.
-pub fn merge(parts: &[Part]) -> Result<State, String> {
-    let first = parts.first().ok_or("no parts to merge")?;
-    let ngroups = first.state.groups.len();
-    for p in parts {
-        if !p.state.complete {
-            return Err(format!(
-                "{}: the part is incomplete (interrupted): resume it with --resume {} and merge again",
-                p.name, p.name
-            ));
-        }
-        if p.state.groups.len() != ngroups {
-            return Err(format!(
-                "{}: its sensors differ from {}'s",
-                p.name, first.name
-            ));
+/// The single run's state built part by part (a merge holds the result
+/// and one part at a time: [`merge_with`]).
+pub struct Merger {
+    groups: Vec<GroupResult>,
+    /// Per group and replicate: the part that held it.
+    owner: Vec<[Option<String>; REPLICATES]>,
+    counters: Counters,
+    paths: u64,
+    elapsed: f64,
+    round_units: u64,
+    first: Option<String>,
+}
+
+impl Default for Merger {
+    fn default() -> Self {
+        Merger {
+            groups: Vec::new(),
+            owner: Vec::new(),
+            counters: Counters::default(),
+            paths: 0,
+            elapsed: 0.0,
+            round_units: REPLICATES as u64,
+            first: None,
         }
     }
-    let mut groups = Vec::with_capacity(ngroups);
-    for g in 0..ngroups {
-        let bins = first.state.groups[g].tally.bins();
-        let mut owner: [Option<usize>; REPLICATES] = [None; REPLICATES];
-        for (pi, p) in parts.iter().enumerate() {
-            let held = p.state.held[g];
-            for (r, o) in owner.iter_mut().enumerate() {
-                if held & (1 << r) == 0 {
-                    continue;
-                }
-                if let Some(prev) = *o {
+}
+
+impl Merger {
+    /// Add the state of part `name` (complete, of the same run as the
+    /// others): its replicates' rows and counts, its record.
+    pub fn add(&mut self, name: &str, st: &State) -> Result<(), String> {
+        if !st.complete {
+            return Err(format!(
+                "{name}: the part is incomplete (interrupted): resume it with --resume {name} and merge again"
+            ));
+        }
+        let first = self.first.get_or_insert_with(|| name.to_string()).clone();
+        if self.groups.is_empty() {
+            for g in &st.groups {
+                let bins = g.tally.bins();
+                self.groups.push(GroupResult {
+                    tally: Tally::new(bins),
+                    unreachable: g.unreachable,
+                    record: Record::new(bins),
+                    flags: Vec::new(),
+                });
+                self.owner.push(Default::default());
+            }
+            self.round_units = st.round_units;
+        }
+        if st.groups.len() != self.groups.len()
+            || st
+                .groups
+                .iter()
+                .zip(&self.groups)
+                .any(|(a, b)| a.tally.bins() != b.tally.bins())
+        {
+            return Err(format!("{name}: its sensors differ from {first}'s"));
+        }
+        for (g, (src, dst)) in st.groups.iter().zip(self.groups.iter_mut()).enumerate() {
+            let held = st.held[g];
+            for r in (0..REPLICATES).filter(|&r| held & (1 << r) != 0) {
+                if let Some(prev) = &self.owner[g][r] {
                     return Err(format!(
-                        "{}: replicate {r} of sensor group {g} is also in {} (a part given twice?)",
-                        p.name, parts[prev].name
+                        "{name}: replicate {r} of sensor group {g} is also in {prev} (a part given twice?)"
                     ));
                 }
-                *o = Some(pi);
+                self.owner[g][r] = Some(name.to_string());
+                dst.tally.row_mut(r).copy_from_slice(src.tally.row(r));
+                dst.tally.counts[r] = src.tally.counts[r];
             }
-            if p.state.groups[g].tally.bins() != bins {
+            dst.record.totals.merge(&src.record.totals);
+            if held & 1 != 0 {
+                dst.record.shares.copy_from_slice(&src.record.shares);
+            }
+        }
+        self.counters.add(&st.counters);
+        self.paths += st.paths;
+        self.elapsed += st.elapsed_s;
+        Ok(())
+    }
+
+    /// The single run's state, once every replicate of every group is in.
+    pub fn finish(self) -> Result<State, String> {
+        if self.first.is_none() {
+            return Err("no parts to merge".into());
+        }
+        for (g, owners) in self.owner.iter().enumerate() {
+            if let Some(r) = owners.iter().position(Option::is_none) {
                 return Err(format!(
-                    "{}: its sensors differ from {}'s",
-                    p.name, first.name
+                    "replicate {r} of sensor group {g} is in none of the parts: a part is missing"
                 ));
             }
         }
-        if let Some(r) = owner.iter().position(Option::is_none) {
-            return Err(format!(
-                "replicate {r} of sensor group {g} is in none of the parts: a part is missing"
-            ));
+        let mut groups = self.groups;
+        for g in &mut groups {
+            g.tally.n = g.tally.counts.iter().sum();
         }
-        let mut tally = Tally::new(bins);
-        let mut record = Record::new(bins);
-        for (r, o) in owner.iter().enumerate() {
-            let src = &parts[o.unwrap_or(0)].state.groups[g];
-            tally.row_mut(r).copy_from_slice(src.tally.row(r));
-            tally.counts[r] = src.tally.counts[r];
-        }
-        tally.n = tally.counts.iter().sum();
-        for p in parts {
-            let t = &p.state.groups[g].record.totals;
-            record.totals.merge(t);
-        }
-        let shares_from = &parts[owner[0].unwrap_or(0)].state.groups[g].record.shares;
-        record.shares.copy_from_slice(shares_from);
-        groups.push(GroupResult {
-            tally,
-            unreachable: first.state.groups[g].unreachable,
-            record,
-            flags: Vec::new(),
-        });
+        let ngroups = groups.len();
+        Ok(State {
+            next: groups.iter().map(|g| g.tally.n).collect(),
+            active: vec![false; ngroups],
+            held: vec![ALL_REPLICATES; ngroups],
+            groups,
+            round_units: self.round_units,
+            round_start: None,
+            plan_done: 0,
+            counters: self.counters,
+            paths: self.paths,
+            elapsed_s: self.elapsed,
+            complete: true,
+            interrupted: false,
+        })
     }
-    let mut counters = Counters::default();
-    let (mut paths, mut elapsed) = (0u64, 0.0f64);
-    for p in parts {
-        counters.add(&p.state.counters);
-        paths += p.state.paths;
-        elapsed += p.state.elapsed_s;
-    }
-    Ok(State {
-        next: groups.iter().map(|g| g.tally.n).collect(),
-        active: vec![false; ngroups],
-        held: vec![ALL_REPLICATES; ngroups],
-        groups,
-        round_units: first.state.round_units,
-        round_start: None,
-        plan_done: 0,
-        counters,
-        paths,
-        elapsed_s: elapsed,
-        complete: true,
-        interrupted: false,
-    })
 }
 
-/// Merge the parts (name, state file read back) of one sharded run of
-/// `scene` into the single run's settings and state: the parts checked
-/// ([`check_parts`]), each against the scene and the replicates its shard
-/// holds, then [`merge`]. The caller has checked that the scene's files
-/// are the parts' (their hashes). The error names the part.
-pub fn merge_parts(
-    parts: Vec<(String, super::checkpoint::Loaded)>,
+/// Merge the states of shards that together hold every replicate of every
+/// group once, into the state of the single run (each replicate held
+/// exactly once, every part complete; the error names the part).
+pub fn merge(parts: &[Part]) -> Result<State, String> {
+    let mut m = Merger::default();
+    for p in parts {
+        m.add(p.name, p.state)?;
+    }
+    m.finish()
+}
+
+/// Merge the parts of one sharded run of `scene`, whose headers (name,
+/// header) are `headers`, reading part i with `load(i)` when it is its
+/// turn: the parts are checked ([`check_parts`]) before any is read
+/// whole, and only the result and one part are in memory at a time. The
+/// caller has checked that the scene's files are the parts' (their
+/// hashes). Returns the settings and the single run's state; the error
+/// names the part.
+pub fn merge_with(
+    headers: &[(String, Header)],
     scene: &Scene,
+    load: &mut dyn FnMut(usize) -> Result<super::checkpoint::Loaded, String>,
 ) -> Result<(Settings, State), String> {
-    let headers: Vec<(&str, &Header)> =
-        parts.iter().map(|(n, l)| (n.as_str(), &l.header)).collect();
-    let m = check_parts(&headers)?;
-    let first = &parts[0];
-    let settings = first
-        .1
-        .header
+    let refs: Vec<(&str, &Header)> = headers.iter().map(|(n, h)| (n.as_str(), h)).collect();
+    let m = check_parts(&refs)?;
+    let (name0, h0) = &headers[0];
+    let settings = h0
         .settings
         .settings()
-        .map_err(|e| format!("{}: {e}", first.0))?;
-    let mut states = Vec::with_capacity(parts.len());
-    for (name, l) in parts {
-        let k = l.header.shard.map_or(0, |s| s[0]);
+        .map_err(|e| format!("{name0}: {e}"))?;
+    let mut merger = Merger::default();
+    for (i, (name, h)) in headers.iter().enumerate() {
+        let l = load(i).map_err(|e| format!("{name}: {e}"))?;
+        if l.header != *h {
+            return Err(format!("{name}: the file changed while it was merged"));
+        }
+        let k = h.shard.map_or(0, |s| s[0]);
         let held = held(scene, &settings, Some(Shard { index: k, count: m }));
         let mut st = l.state;
         st.attach(scene, &settings, &held)
             .map_err(|e| format!("{name}: {e}"))?;
-        states.push((name, st));
+        merger.add(name, &st)?;
     }
-    let refs: Vec<Part> = states
+    Ok((settings, merger.finish()?))
+}
+
+/// [`merge_with`] of parts already read (name, state file read back).
+pub fn merge_parts(
+    parts: Vec<(String, super::checkpoint::Loaded)>,
+    scene: &Scene,
+) -> Result<(Settings, State), String> {
+    let headers: Vec<(String, Header)> = parts
         .iter()
-        .map(|(n, s)| Part { name: n, state: s })
+        .map(|(n, l)| (n.clone(), l.header.clone()))
         .collect();
-    Ok((settings, merge(&refs)?))
+    let mut parts: Vec<Option<super::checkpoint::Loaded>> =
+        parts.into_iter().map(|(_, l)| Some(l)).collect();
+    merge_with(&headers, scene, &mut |i| {
+        parts[i].take().ok_or_else(|| "read twice".to_string())
+    })
 }
 
 /// Check that `parts` (name, header) are the shards of one run: all
