@@ -269,11 +269,7 @@ pub(super) fn identity(
 
 /// The options that a shard, a checkpoint or a resumed run cannot take,
 /// checked before anything is loaded.
-fn check_state_options(
-    a: &RunArgs,
-    shard: Option<Shard>,
-    settings: &Settings,
-) -> Result<(), Failure> {
+fn check_state_options(a: &RunArgs, shard: Option<Shard>) -> Result<(), Failure> {
     let st = &a.state;
     let any = st.checkpoint.is_some() || st.resume.is_some() || shard.is_some();
     if any && matches!(a.estimator, EstimatorArg::Auto | EstimatorArg::Radiosity) {
@@ -318,7 +314,6 @@ fn check_state_options(
             )));
         }
     }
-    let _ = settings;
     Ok(())
 }
 
@@ -330,7 +325,7 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         .as_deref()
         .map(state::parse_shard)
         .transpose()?;
-    check_state_options(&a, shard, &settings)?;
+    check_state_options(&a, shard)?;
     let every = state::every(&a.state)?;
     let mut loaded = load(&a)?;
     for w in &loaded.scene.warnings {
