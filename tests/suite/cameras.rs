@@ -4,6 +4,7 @@
 //! z-scores over the image (mean z² near 1).
 
 use crate::support::aperture;
+use crate::support::run::measure;
 
 use radsense::estimator::Strategies;
 use radsense::output::image;
@@ -14,23 +15,6 @@ use std::f64::consts::PI;
 
 fn file(rel: &str) -> String {
     std::fs::read_to_string(format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))).expect("file")
-}
-
-/// Per group: (value, σ) of every pixel.
-fn measure(scene: &Scene, strategies: Strategies, seed: u64, spp: u64) -> Vec<Vec<(f64, f64)>> {
-    let r = run(
-        scene,
-        &Settings::fixed(strategies, seed, spp),
-        &mut |_, _| {},
-    );
-    r.groups
-        .iter()
-        .map(|g| {
-            (0..g.tally.bins())
-                .map(|i| (g.tally.mean(i), g.tally.std_error(i)))
-                .collect()
-        })
-        .collect()
 }
 
 /// Every pixel within 4σ and `rel` of `exact(bin)`; mean z² below 2.

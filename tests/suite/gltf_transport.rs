@@ -5,28 +5,11 @@
 
 use crate::support::gltf_builder::{cornell, Builder, D, H, LIGHT, LIGHT_RADIANCE, W};
 use crate::support::gltf_files::{root, scene_with, tmp};
+use crate::support::run::measure;
 use radsense::estimator::Strategies;
 use radsense::input::{luminance, LUMENS_PER_WATT};
-use radsense::run::{run, Settings};
-use radsense::scene::{load_files, Scene};
+use radsense::scene::load_files;
 use serde_json::json;
-
-/// (value, σ) of every bin of every group of a run.
-fn measure(scene: &Scene, strategies: Strategies, seed: u64, spp: u64) -> Vec<Vec<(f64, f64)>> {
-    let r = run(
-        scene,
-        &Settings::fixed(strategies, seed, spp),
-        &mut |_, _| {},
-    );
-    r.groups
-        .iter()
-        .map(|g| {
-            (0..g.tally.bins())
-                .map(|b| (g.tally.mean(b), g.tally.std_error(b)))
-                .collect()
-        })
-        .collect()
-}
 
 /// The exact irradiance of the point_patch case: a point light of
 /// I = 1 W sr⁻¹ 1 m above the centre of a 1 m × 1 m square; by symmetry

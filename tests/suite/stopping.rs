@@ -8,12 +8,12 @@
 //! iterations it did gives the same bits.
 
 use radsense::estimator::{Estimator, Heuristic, Strategies};
+use radsense::load_texts;
 use radsense::math::sampler::SamplerKind;
 use radsense::run::{
     run, run_observed, trust, GroupResult, Settings, Stop, MIN_ITERATIONS_FOR_ERROR_RULE,
 };
 use radsense::scene::Scene;
-use radsense::{load_files, load_texts};
 use std::path::Path;
 
 fn root() -> &'static Path {
@@ -238,13 +238,7 @@ fn abs_error_stops_a_dim_bin() {
 /// The mean z and mean z² of `case` under `strategies` stopped by
 /// `--rel-error e`, over `seeds` seeds (5000 + k) and every exact value.
 fn stopped_z(case: &str, strategies: Strategies, e: f64, seeds: u64) -> (f64, f64) {
-    let cases = radsense::validate::load_cases(root()).expect("cases");
-    let case = cases.iter().find(|c| c.name == case).expect("case");
-    let scene = load_files(
-        &root().join("scenes/analytic").join(&case.scene),
-        &root().join("sensors/analytic").join(&case.sensors),
-    )
-    .expect("loads");
+    let (scene, exact) = crate::support::run::analytic_case(case);
     let (mut zs, mut z2s, mut count) = (0.0, 0.0, 0usize);
     let mut iterations = Vec::new();
     for seed in 0..seeds {
@@ -257,15 +251,9 @@ fn stopped_z(case: &str, strategies: Strategies, e: f64, seeds: u64) -> (f64, f6
             },
         );
         let r = run(&scene, &s, &mut |_, _| {});
-        for x in &case.exact {
-            let gi = scene
-                .sensors
-                .iter()
-                .position(|g| g.name == x.sensor)
-                .expect("sensor");
+        for &(gi, b, value) in &exact {
             let t = &r.groups[gi].tally;
-            let b = x.bin as usize;
-            let z = (t.mean(b) - x.value) / t.std_error(b);
+            let z = (t.mean(b) - value) / t.std_error(b);
             zs += z;
             z2s += z * z;
             count += 1;
@@ -276,8 +264,7 @@ fn stopped_z(case: &str, strategies: Strategies, e: f64, seeds: u64) -> (f64, f6
     iterations.dedup();
     let (mz, mz2) = (zs / count as f64, z2s / count as f64);
     println!(
-        "{} {} at {e}: mean z {mz:.3}, mean z² {mz2:.3} over {seeds} seeds; stopped at {iterations:?} iterations",
-        case.name,
+        "{case} {} at {e}: mean z {mz:.3}, mean z² {mz2:.3} over {seeds} seeds; stopped at {iterations:?} iterations",
         strategies.name()
     );
     (mz, mz2)

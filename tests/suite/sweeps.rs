@@ -8,10 +8,11 @@
 //! that is 1.5× too small puts the mean z² at 2.4 (outside), 1.5× too
 //! large at 0.48 (outside).
 
+use crate::support::run::analytic_case;
 use radsense::estimator::Strategies;
+use radsense::load_texts;
 use radsense::run::{run, Settings};
 use radsense::scene::Scene;
-use radsense::{load_files, load_texts};
 use std::path::Path;
 
 const SEEDS: u64 = 24;
@@ -77,35 +78,11 @@ fn sweep(scene: &Scene, exact: &[(usize, usize, f64)], s: Strategies, spp: u64, 
     );
 }
 
-/// An analytic case's scene and its exact values as (group, bin, value).
-fn case(name: &str) -> (Scene, Vec<(usize, usize, f64)>) {
-    let cases = radsense::validate::load_cases(root()).expect("cases");
-    let c = cases.iter().find(|c| c.name == name).expect("case");
-    let scene = load_files(
-        &root().join("scenes/analytic").join(&c.scene),
-        &root().join("sensors/analytic").join(&c.sensors),
-    )
-    .expect("loads");
-    let exact = c
-        .exact
-        .iter()
-        .map(|x| {
-            let g = scene
-                .sensors
-                .iter()
-                .position(|g| g.name == x.sensor)
-                .expect("sensor");
-            (g, x.bin as usize, x.value)
-        })
-        .collect();
-    (scene, exact)
-}
-
 /// The albedo-0.95 furnace (paths of about 20 bounces) at 1 000
 /// iterations, every estimator.
 #[test]
 fn furnace_095_error_bars_are_honest_across_seeds() {
-    let (scene, exact) = case("furnace_095");
+    let (scene, exact) = analytic_case("furnace_095");
     for s in [Strategies::Bdpt, Strategies::Path, Strategies::Light] {
         sweep(&scene, &exact, s, 1000, "furnace_095");
     }
@@ -115,7 +92,7 @@ fn furnace_095_error_bars_are_honest_across_seeds() {
 /// n² of the adjoint) at 10 000 iterations, every estimator.
 #[test]
 fn glass_block_error_bars_are_honest_across_seeds() {
-    let (scene, exact) = case("glass_block");
+    let (scene, exact) = analytic_case("glass_block");
     for s in [Strategies::Bdpt, Strategies::Path, Strategies::Light] {
         sweep(&scene, &exact, s, 10_000, "glass_block");
     }

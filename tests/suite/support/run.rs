@@ -168,3 +168,51 @@ pub fn csv_fields(line: &str) -> Vec<String> {
     out.push(cur);
     out
 }
+
+/// (value, σ) of every bin of every group of a fixed-iteration run.
+pub fn measure(
+    scene: &radsense::scene::Scene,
+    strategies: radsense::estimator::Strategies,
+    seed: u64,
+    spp: u64,
+) -> Vec<Vec<(f64, f64)>> {
+    let r = radsense::run::run(
+        scene,
+        &radsense::run::Settings::fixed(strategies, seed, spp),
+        &mut |_, _| {},
+    );
+    r.groups
+        .iter()
+        .map(|g| {
+            (0..g.tally.bins())
+                .map(|b| (g.tally.mean(b), g.tally.std_error(b)))
+                .collect()
+        })
+        .collect()
+}
+
+/// An analytic case of scenes/analytic/exact.json: its scene and its exact
+/// values as (group, bin, value).
+pub fn analytic_case(name: &str) -> (radsense::scene::Scene, Vec<(usize, usize, f64)>) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases = radsense::validate::load_cases(root).expect("cases");
+    let c = cases.iter().find(|c| c.name == name).expect("case");
+    let scene = radsense::load_files(
+        &root.join("scenes/analytic").join(&c.scene),
+        &root.join("sensors/analytic").join(&c.sensors),
+    )
+    .expect("loads");
+    let exact = c
+        .exact
+        .iter()
+        .map(|x| {
+            let g = scene
+                .sensors
+                .iter()
+                .position(|g| g.name == x.sensor)
+                .expect("sensor");
+            (g, x.bin as usize, x.value)
+        })
+        .collect();
+    (scene, exact)
+}
