@@ -220,27 +220,40 @@ pub struct Tracer<'a> {
     pub est: &'a Estimator,
 }
 
+/// Which pair [`Tracer::trace_pair`] traces, and what it reports.
+#[derive(Clone, Copy, Debug)]
+pub struct Pair {
+    /// Sensor group (sensor-file order).
+    pub group: u32,
+    /// Bin of the group the eye subpath starts in.
+    pub bin: u32,
+    /// Whether short paths' contributions carry the weights of all their
+    /// strategies ([`Contribution::weights`]; the run's MIS-share record).
+    pub all_weights: bool,
+}
+
 impl Tracer<'_> {
-    /// Trace one eye subpath in bin `bin` of sensor group `group` and one
-    /// light subpath, evaluate every strategy and hand each non-zero finite
-    /// contribution to `splat`. Values are per-iteration estimates of the
-    /// bins' responses before the division by the group's bin count (done
-    /// by the caller). With `all_weights`, short paths' contributions carry
-    /// the weights of all their strategies ([`Contribution::weights`]).
-    /// Inlined into the run's one call site: the per-pair loop is the hot
-    /// loop, and the call's cost is measurable (docs/performance.md).
-    #[allow(clippy::too_many_arguments)]
+    /// Trace one eye subpath in `pair`'s bin and one light subpath,
+    /// evaluate every strategy and hand each non-zero finite contribution
+    /// to `splat`. Values are per-iteration estimates of the bins'
+    /// responses before the division by the group's bin count (done by the
+    /// caller). Inlined into the run's one call site: the per-pair loop is
+    /// the hot loop, and the call's cost is measurable
+    /// (docs/performance.md).
     #[inline(always)]
     pub fn trace_pair(
         &self,
-        group: u32,
-        bin: u32,
+        pair: Pair,
         sampler: &mut Sampler,
         scratch: &mut Scratch,
         counters: &mut Counters,
-        all_weights: bool,
         splat: &mut impl FnMut(&Contribution),
     ) {
+        let Pair {
+            group,
+            bin,
+            all_weights,
+        } = pair;
         let (scene, est) = (self.scene, self.est);
         let g = &scene.sensors[group as usize];
         let dens = Densities {
@@ -472,13 +485,16 @@ mod tests {
                         for it in 0..1000u64 {
                             let bin = (it % bins as u64) as u32;
                             let mut sampler = Sampler::new(&[9, group as u64, it], None);
-                            tracer.trace_pair(
+                            let pair = Pair {
                                 group,
                                 bin,
+                                all_weights: false,
+                            };
+                            tracer.trace_pair(
+                                pair,
                                 &mut sampler,
                                 &mut scratch,
                                 &mut counters,
-                                false,
                                 &mut |_| {},
                             );
                         }

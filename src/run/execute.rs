@@ -20,7 +20,7 @@
 use super::diagnostics::{add_shares, Totals, UnitRecord};
 use super::plan::Unit;
 use super::{GroupResult, Settings};
-use crate::estimator::{Contribution, Counters, Scratch, Tracer};
+use crate::estimator::{Contribution, Counters, Pair, Scratch, Tracer};
 use crate::math::sampler::Sampler;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -130,15 +130,12 @@ fn trace(
         k,
         tracer.est.sampler_sets(),
     );
-    tracer.trace_pair(
-        unit.group,
-        b,
-        &mut sampler,
-        scratch,
-        counters,
+    let pair = Pair {
+        group: unit.group,
+        bin: b,
         all_weights,
-        sink,
-    );
+    };
+    tracer.trace_pair(pair, &mut sampler, scratch, counters, sink);
 }
 
 /// Trace one unit on this thread, leaving the per-bin sums of its
