@@ -21,7 +21,7 @@ pub(super) struct MergeArgs {
     /// Write the measurement vector to this file.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Format of the output (default: json for -o, a table on the terminal otherwise).
+    /// Format of the output (default: csv for -o FILE.csv, json for any other -o, a table on the terminal otherwise).
     #[arg(long, value_enum)]
     format: Option<FormatArg>,
     /// No summary and no table.

@@ -87,7 +87,7 @@ pub(super) fn write_measurements(
 ) -> Result<(), Failure> {
     match output {
         Some(path) => {
-            let format = format.unwrap_or(FormatArg::Json);
+            let format = format.unwrap_or_else(|| format_of(path));
             crate::output::write_atomically_with(path, &mut |w| render(format, w)).map_err(
                 |e| Failure {
                     code: 1,
@@ -108,6 +108,15 @@ pub(super) fn write_measurements(
         None => {}
     }
     Ok(())
+}
+
+/// The format `-o` writes without `--format`: CSV for a `.csv` file (as
+/// a user naming it expects), JSON otherwise (docs/formats.md).
+fn format_of(path: &std::path::Path) -> FormatArg {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("csv") => FormatArg::Csv,
+        _ => FormatArg::Json,
+    }
 }
 
 /// A failure with its exit code.

@@ -100,7 +100,7 @@ pub(super) struct RunArgs {
     /// (out.png -> out-cam.png).
     #[arg(long, value_name = "PATH.png")]
     preview: Option<PathBuf>,
-    /// Format of the output (default: json for -o, a table on the terminal otherwise).
+    /// Format of the output (default: csv for -o FILE.csv, json for any other -o, a table on the terminal otherwise).
     #[arg(long, value_enum)]
     pub(super) format: Option<FormatArg>,
     /// No progress bar and no table.

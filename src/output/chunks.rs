@@ -11,30 +11,48 @@ use std::io::{self, Write};
 /// Rows per chunk formatted by one task.
 const CHUNK: usize = 2048;
 /// Chunks formatted before they are written (bounds the memory held:
-/// about 32 × 2048 rows × ~1 kB).
+/// two windows of 32 × 2048 rows × ~600 bytes).
 const WINDOW: usize = 32;
 
 /// Write `rows` to `w`, each chunk formatted by `format` (which appends
 /// its bytes to the buffer it is given), in row order. `format` is told
-/// whether its chunk is the first one.
+/// whether its chunk is the first one. A window of chunks is written
+/// while the next is formatted (the write is a copy into the kernel as
+/// large as the formatting), into buffers reused from window to window.
 pub(crate) fn write_chunked<F>(w: &mut dyn Write, rows: &[Row], format: F) -> io::Result<()>
 where
     F: Fn(&[Row], bool, &mut Vec<u8>) -> io::Result<()> + Sync,
 {
     let chunks: Vec<&[Row]> = rows.chunks(CHUNK).collect();
-    for (window_index, window) in chunks.chunks(WINDOW).enumerate() {
-        let buffers: Vec<io::Result<Vec<u8>>> = window
-            .par_iter()
+    let windows: Vec<&[&[Row]]> = chunks.chunks(WINDOW).collect();
+    let fill = |window: &[&[Row]], first: bool, bufs: &mut Vec<Vec<u8>>| -> io::Result<()> {
+        bufs.resize_with(window.len(), Vec::new);
+        bufs.par_iter_mut()
+            .zip(window.par_iter())
             .enumerate()
-            .map(|(i, chunk)| {
-                let mut buf = Vec::with_capacity(chunk.len() * 512);
-                format(chunk, window_index == 0 && i == 0, &mut buf)?;
-                Ok(buf)
+            .try_for_each(|(i, (buf, chunk))| {
+                buf.clear();
+                format(chunk, first && i == 0, buf)
             })
-            .collect();
-        for b in buffers {
-            w.write_all(&b?)?;
-        }
+    };
+    let (mut ready, mut next) = (Vec::new(), Vec::new());
+    if let Some(first) = windows.first() {
+        fill(first, true, &mut ready)?;
+    }
+    for k in 0..windows.len() {
+        // The next window is formatted on the pool while this thread
+        // writes (the writer need not be sent to another thread).
+        let mut formatted = Ok(());
+        let written = rayon::in_place_scope(|s| {
+            if let Some(window) = windows.get(k + 1) {
+                let (next, formatted) = (&mut next, &mut formatted);
+                s.spawn(move |_| *formatted = fill(window, false, next));
+            }
+            ready.iter().try_for_each(|b| w.write_all(b))
+        });
+        written?;
+        formatted?;
+        std::mem::swap(&mut ready, &mut next);
     }
     Ok(())
 }
@@ -44,6 +62,7 @@ mod tests {
     use super::super::json::{write_report, Measurements};
     use super::super::Row;
     use super::{CHUNK, WINDOW};
+    use crate::run::trust::{Diagnostics, Problem, Verdict};
     use serde::Serialize;
 
     #[derive(Serialize)]
@@ -63,9 +82,27 @@ mod tests {
             samples: 7,
             unreachable: None,
             unconverged: bin.is_multiple_of(5).then_some("too few"),
-            verdict: None,
+            // Every shape of entry: with and without diagnostics, null
+            // and non-null tail indices, non-ASCII and escaped reasons.
+            verdict: (!bin.is_multiple_of(4)).then(|| Verdict {
+                diagnostics: Diagnostics {
+                    nonzero_samples: u64::from(bin),
+                    max_sample_share: 1.0 / f64::from(bin + 1),
+                    max_replicate_share: 0.5,
+                    max_replicate_z: 1e-7 * f64::from(bin),
+                    tail_index: bin.is_multiple_of(3).then_some(1.75),
+                    replicates: (bin % 33) as usize,
+                    unsampled_share: 1e300,
+                },
+                problems: match bin % 7 {
+                    0 => vec![Problem::NoSample],
+                    1 => vec![Problem::Other("a \"quoted\"\n reason ± 1".into())],
+                    2 => vec![Problem::FewReplicates(1), Problem::OneSample(1.0)],
+                    _ => vec![],
+                },
+            }),
             bins: 1,
-            discretization_error: None,
+            discretization_error: bin.is_multiple_of(11).then_some(2.5e-3),
         }
     }
 

@@ -2,14 +2,15 @@
 
 use super::Row;
 use crate::run::RunResult;
+use std::borrow::Cow;
 use std::io::{self, Write};
 
 /// A CSV field, quoted when it must be (RFC 4180).
-fn field(text: &str) -> String {
+fn field(text: &str) -> Cow<'_, str> {
     if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
+        Cow::Owned(format!("\"{}\"", text.replace('"', "\"\"")))
     } else {
-        text.to_string()
+        Cow::Borrowed(text)
     }
 }
 
@@ -42,31 +43,41 @@ fn write_csv_marked(s: &mut dyn Write, rows: &[Row], interrupted: bool) -> io::R
     // Rows are formatted on every thread, in chunks (`chunks.rs`).
     super::chunks::write_chunked(s, rows, |chunk, _, buf| {
         let mut reasons = super::Reasons::default();
+        // The quoted reason, formatted again only when it changes.
+        let mut reason: (Option<u64>, String) = (None, String::new());
         for r in chunk {
-            let num = |x: Option<f64>| x.map(|v| format!("{v:e}")).unwrap_or_default();
-            let extra = if disc {
-                format!(",{}", num(r.discretization_error))
-            } else {
-                String::new()
+            let num = |buf: &mut Vec<u8>, x: Option<f64>| match x {
+                Some(v) => write!(buf, "{v:e}"),
+                None => Ok(()),
             };
-            let mark = if interrupted { ",true" } else { "" };
-            let channel = if spectral {
-                format!(",{}", field(r.channel.unwrap_or_default()))
-            } else {
-                String::new()
-            };
-            writeln!(
+            write!(buf, "{},{}", field(r.sensor), r.bin)?;
+            if spectral {
+                write!(buf, ",{}", field(r.channel.unwrap_or_default()))?;
+            }
+            buf.push(b',');
+            num(buf, r.value)?;
+            buf.push(b',');
+            num(buf, r.std_error)?;
+            let (text, id) = reasons.of_numbered(r);
+            if reason.0 != Some(id) {
+                reason = (Some(id), field(text.unwrap_or_default()).into_owned());
+            }
+            write!(
                 buf,
-                "{},{}{channel},{},{},{},{},{},{}{extra}{mark}",
-                field(r.sensor),
-                r.bin,
-                num(r.value),
-                num(r.std_error),
+                ",{},{},{},{}",
                 field(r.unit),
                 r.samples,
                 r.status(),
-                field(reasons.of(r).unwrap_or_default())
+                reason.1
             )?;
+            if disc {
+                buf.push(b',');
+                num(buf, r.discretization_error)?;
+            }
+            if interrupted {
+                buf.extend_from_slice(b",true");
+            }
+            buf.push(b'\n');
         }
         Ok(())
     })

@@ -163,10 +163,10 @@ pub fn write_atomically_with(
     let prefix = temporary_prefix(&name);
     sweep_stale(dir, &prefix);
     let own = format!("{prefix}{}-", std::process::id());
-    let mut tmp = temporary_builder(&own).tempfile_in(dir)?;
+    let tmp = temporary_builder(&own).tempfile_in(dir)?;
     let _guard = Temporary::new(tmp.path());
     {
-        let mut w = BufWriter::with_capacity(WRITE_BUFFER, tmp.as_file_mut());
+        let mut w = BufWriter::with_capacity(WRITE_BUFFER, Writeback::new(tmp.as_file()));
         write(&mut w)?;
         w.flush()?;
     }
@@ -178,6 +178,69 @@ pub fn write_atomically_with(
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }
+
+/// Bytes written to a file after which the kernel is asked to start
+/// writing them to disk (Linux).
+const WRITEBACK: u64 = 32 << 20;
+
+/// A file writer that starts the disk writes of what it has written
+/// every [`WRITEBACK`] bytes, so that the `fsync` before the rename (a
+/// reader must never find a partial file in place, even after a crash)
+/// does not wait for the whole of a large output at the end: for a
+/// 640 MB camera vector it waited 0.6 s (docs/performance.md, issue 10).
+struct Writeback<'a> {
+    file: &'a std::fs::File,
+    written: u64,
+    started: u64,
+}
+
+impl<'a> Writeback<'a> {
+    fn new(file: &'a std::fs::File) -> Self {
+        Writeback {
+            file,
+            written: 0,
+            started: 0,
+        }
+    }
+}
+
+impl Write for Writeback<'_> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = (&mut &*self.file).write(buf)?;
+        self.written += n as u64;
+        if self.written - self.started >= WRITEBACK {
+            start_writeback(self.file, self.started, self.written - self.started);
+            self.started = self.written;
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        (&mut &*self.file).flush()
+    }
+}
+
+/// Ask the kernel to start writing `len` bytes from `offset` of `file`
+/// to disk, without waiting (a hint: a failure only leaves the work to
+/// the `fsync`).
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &std::fs::File, offset: u64, len: u64) {
+    use std::os::fd::AsRawFd;
+    // SAFETY: sync_file_range reads no memory of ours; the descriptor is
+    // open for as long as `file` is borrowed.
+    unsafe {
+        libc::sync_file_range(
+            file.as_raw_fd(),
+            offset as libc::off64_t,
+            len as libc::off64_t,
+            libc::SYNC_FILE_RANGE_WRITE,
+        );
+    }
+}
+
+/// Elsewhere the `fsync` does all of it.
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_: &std::fs::File, _: u64, _: u64) {}
 
 /// An output written to its temporary but not yet in place (see
 /// [`stage`]); dropping it removes the temporary.

@@ -121,22 +121,14 @@ pub(crate) fn write_report<R: Serialize>(
     w.write_all(open)?;
     w.write_all(b"[")?;
     super::chunks::write_chunked(w, rows, |chunk, first, buf| {
-        let mut reasons = super::Reasons::default();
-        let mut entry = Vec::with_capacity(1024);
+        let mut writer = super::json_row::RowWriter::default();
         for (i, r) in chunk.iter().enumerate() {
-            entry.clear();
-            serde_json::to_writer_pretty(&mut entry, &Measurement::of(r, &mut reasons))?;
             buf.extend_from_slice(if first && i == 0 {
                 b"\n    "
             } else {
                 b",\n    "
             });
-            for line in entry.split_inclusive(|&b| b == b'\n') {
-                buf.extend_from_slice(line);
-                if line.ends_with(b"\n") {
-                    buf.extend_from_slice(b"    ");
-                }
-            }
+            writer.write(buf, r)?;
         }
         Ok(())
     })?;

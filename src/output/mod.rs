@@ -10,6 +10,7 @@ pub mod false_color;
 pub mod file;
 pub mod image;
 mod json;
+mod json_row;
 pub mod plot;
 pub mod preview;
 mod table;
@@ -87,9 +88,15 @@ impl Row<'_> {
         }
         let mut words: Vec<String> = self.unconverged.iter().map(|r| r.to_string()).collect();
         if let Some(v) = &self.verdict {
+            // Without an error bar, "too few replicates for its degrees of
+            // freedom" repeats what `unconverged` already says.
+            let moot = |p: &&trust::Problem| {
+                self.std_error.is_none() && matches!(p, trust::Problem::FewReplicates(_))
+            };
             words.extend(
                 v.problems
                     .iter()
+                    .filter(|p| !moot(p))
                     .map(|p| p.words(self.samples, u64::from(self.bins))),
             );
         }
@@ -106,6 +113,8 @@ pub(crate) struct Reasons {
     key: Option<ReasonKey>,
     /// The last reason.
     text: Option<String>,
+    /// How many times a reason was formatted (numbers `text`).
+    formatted: u64,
 }
 
 /// Everything [`Row::reason`] reads.
@@ -121,6 +130,13 @@ impl Reasons {
     /// [`Row::reason`] of `r`, reusing the previous row's text when it
     /// would read the same.
     pub(crate) fn of(&mut self, r: &Row) -> Option<&str> {
+        self.of_numbered(r).0
+    }
+
+    /// [`Reasons::of`], with a number that changes whenever the text
+    /// was formatted anew (so that what is derived from it, its escaped
+    /// JSON, is derived once too).
+    pub(crate) fn of_numbered(&mut self, r: &Row) -> (Option<&str>, u64) {
         let problems = r.verdict.as_ref().map_or(&[][..], |v| &v.problems[..]);
         let same = self.key.as_ref().is_some_and(|k| {
             k.0 == r.unreachable
@@ -138,8 +154,9 @@ impl Reasons {
                 r.bins,
             ));
             self.text = r.reason();
+            self.formatted += 1;
         }
-        self.text.as_deref()
+        (self.text.as_deref(), self.formatted)
     }
 }
 
@@ -165,12 +182,13 @@ pub fn rows<'a>(scene: &'a Scene, result: &RunResult) -> Vec<Row<'a>> {
         // pixels are judged on every thread of the caller's pool.
         out.par_extend((0..g.bins() as usize).into_par_iter().map(|b| {
             let reachable = r.unreachable.is_none();
-            let (value, sigma) = (r.tally.mean(b), r.tally.std_error(b));
+            let col = r.tally.column(b);
+            let (value, sigma) = (col.mean(), col.std_error());
             let unconverged = reachable
                 .then(|| no_error_bar(&r.tally, value, sigma))
                 .flatten();
             let verdict = reachable.then(|| {
-                let mut v = trust::judge(&r.tally, &r.record, b);
+                let mut v = trust::judge_column(&r.tally, &col, &r.record, b);
                 for (_, why) in r.flags.iter().filter(|(fb, _)| *fb as usize == b) {
                     v.problems.push(why.clone());
                 }
@@ -206,28 +224,36 @@ pub struct Sources<'a> {
 /// How many rows are flagged `unconverged`, and how many for each kind of
 /// reason (the summary line of the table and of standard error).
 pub fn flag_summary(rows: &[Row]) -> Option<String> {
-    let flagged: Vec<&Verdict> = rows
+    // One pass over the rows (a camera has a million), counting each row
+    // once under every kind of problem it has.
+    let mut flagged = 0usize;
+    let mut per_kind = [0usize; trust::KINDS.len()];
+    for v in rows
         .iter()
         .filter(|r| r.flagged())
         .filter_map(|r| r.verdict.as_ref())
-        .collect();
-    if flagged.is_empty() {
+    {
+        flagged += 1;
+        let mut seen = 0u32;
+        for p in &v.problems {
+            seen |= 1 << p.kind();
+        }
+        for (k, n) in per_kind.iter_mut().enumerate() {
+            *n += usize::from(seen & (1 << k) != 0);
+        }
+    }
+    if flagged == 0 {
         return None;
     }
     let parts: Vec<String> = trust::KINDS
         .iter()
-        .enumerate()
-        .filter_map(|(k, name)| {
-            let n = flagged
-                .iter()
-                .filter(|v| v.problems.iter().any(|p| p.kind() == k))
-                .count();
-            (n > 0).then(|| format!("{n} {name}"))
-        })
+        .zip(per_kind)
+        .filter(|&(_, n)| n > 0)
+        .map(|(name, n)| format!("{n} {name}"))
         .collect();
     Some(format!(
         "{} of {} measurements unconverged (the error bar cannot be trusted): {}",
-        flagged.len(),
+        flagged,
         rows.len(),
         parts.join(", ")
     ))

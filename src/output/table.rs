@@ -73,57 +73,61 @@ pub fn write_table(
         "unit",
         "samples"
     )?;
-    for r in rows {
-        match (r.unreachable, r.value, r.std_error) {
-            (None, Some(v), e) => {
-                let rel = match e {
-                    Some(e) if v != 0.0 => format!("{:.2e}", e / v.abs()),
-                    _ => "-".into(),
-                };
-                // A value without an error bar (one replicate, an
-                // overflow) shows "-" and says why; it is not unreachable.
-                let e = e.map_or("-".to_string(), |e| format!("{e:.3e}"));
-                writeln!(
-                    s,
-                    "{:<w$} {:>5}{} {:>14.6e} {:>12} {:>8}  {:<uw$} {:>10}{}",
-                    r.sensor,
-                    r.bin,
-                    channel(r.channel),
-                    v,
-                    e,
-                    rel,
-                    r.unit,
-                    r.samples,
-                    match r.reason() {
-                        Some(why) => format!("  UNCONVERGED: {why}"),
-                        None => String::new(),
-                    }
-                )?;
+    // Rows are formatted on every thread, in chunks (`chunks.rs`), each
+    // reason once while it repeats.
+    super::chunks::write_chunked(s, rows, |chunk, _, buf| {
+        let mut reasons = super::Reasons::default();
+        for r in chunk {
+            let why = reasons.of(r);
+            match (r.unreachable, r.value, r.std_error) {
+                (None, Some(v), e) => {
+                    let rel = match e {
+                        Some(e) if v != 0.0 => format!("{:.2e}", e / v.abs()),
+                        _ => "-".into(),
+                    };
+                    // A value without an error bar (one replicate, an
+                    // overflow) shows "-" and says why; it is not
+                    // unreachable.
+                    let e = e.map_or("-".to_string(), |e| format!("{e:.3e}"));
+                    write!(
+                        buf,
+                        "{:<w$} {:>5}{} {:>14.6e} {:>12} {:>8}  {:<uw$} {:>10}",
+                        r.sensor,
+                        r.bin,
+                        channel(r.channel),
+                        v,
+                        e,
+                        rel,
+                        r.unit,
+                        r.samples,
+                    )?;
+                }
+                (unreachable, _, _) => {
+                    write!(
+                        buf,
+                        "{:<w$} {:>5}{} {:>14} {:>12} {:>8}  {:<uw$} {:>10}",
+                        r.sensor,
+                        r.bin,
+                        channel(r.channel),
+                        if unreachable.is_some() {
+                            "UNREACHABLE"
+                        } else {
+                            "-"
+                        },
+                        "-",
+                        "-",
+                        r.unit,
+                        if unreachable.is_some() { 0 } else { r.samples },
+                    )?;
+                }
             }
-            (unreachable, _, _) => {
-                writeln!(
-                    s,
-                    "{:<w$} {:>5}{} {:>14} {:>12} {:>8}  {:<uw$} {:>10}{}",
-                    r.sensor,
-                    r.bin,
-                    channel(r.channel),
-                    if unreachable.is_some() {
-                        "UNREACHABLE"
-                    } else {
-                        "-"
-                    },
-                    "-",
-                    "-",
-                    r.unit,
-                    if unreachable.is_some() { 0 } else { r.samples },
-                    match (unreachable, r.reason()) {
-                        (None, Some(why)) => format!("  UNCONVERGED: {why}"),
-                        _ => String::new(),
-                    }
-                )?;
+            match why {
+                Some(why) if r.unreachable.is_none() => writeln!(buf, "  UNCONVERGED: {why}")?,
+                _ => buf.push(b'\n'),
             }
         }
-    }
+        Ok(())
+    })?;
     writeln!(
         s,
         "{} paths, {} rays in {:.2} s ({:.3e} paths/s, {:.3e} rays/s)",

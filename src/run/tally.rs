@@ -86,15 +86,8 @@ impl Tally {
         self.bins
     }
 
-    /// The sums of bin `i`, replicate by replicate (the diagnostics of
-    /// `run/trust.rs` read them).
-    pub fn replicate_sums(&self, i: usize) -> impl Iterator<Item = f64> + '_ {
-        let rows = self.held.count_ones() as usize;
-        (0..rows).map(move |k| self.sums[k * self.bins + i])
-    }
-
     /// The held rows with their iteration counts, in replicate order.
-    fn held_rows(&self) -> impl Iterator<Item = (&[f64], u64)> + '_ {
+    fn held_rows(&self) -> impl Iterator<Item = (&[f64], u64)> + Clone + '_ {
         let held = (0..REPLICATES).filter(move |&r| self.held & (1 << r) != 0);
         self.sums
             .chunks(self.bins.max(1))
@@ -108,13 +101,27 @@ impl Tally {
         self.counts.iter().filter(|&&c| c > 0).count()
     }
 
+    /// The sums of bin `i`, replicate by replicate, with their counts:
+    /// what the statistics of one measurement read, gathered once (the
+    /// rows are a bin count apart in memory).
+    pub fn column(&self, i: usize) -> Column {
+        let mut c = Column {
+            sums: [0.0; REPLICATES],
+            counts: [0; REPLICATES],
+            len: 0,
+            n: self.n,
+        };
+        for (row, count) in self.held_rows() {
+            c.sums[c.len] = row[i];
+            c.counts[c.len] = count;
+            c.len += 1;
+        }
+        c
+    }
+
     /// Mean of bin `i` over all iterations.
     pub fn mean(&self, i: usize) -> f64 {
-        if self.n == 0 {
-            return 0.0;
-        }
-        let s: f64 = self.replicate_sums(i).sum();
-        s / self.n as f64
+        self.column(i).mean()
     }
 
     /// Standard error of [`Tally::mean`] from the replicate means:
@@ -122,7 +129,7 @@ impl Tally {
     /// replicates (the usual s²/R′ when they are equally filled). 0 with
     /// fewer than two filled replicates.
     pub fn std_error(&self, i: usize) -> f64 {
-        self.std_error_of(|row| row[i])
+        self.column(i).std_error()
     }
 
     /// Standard error of the sum of all bins' means (an image's total),
@@ -131,46 +138,83 @@ impl Tally {
     /// one light path land in several pixels, and the Sobol' points of a
     /// replicate are stratified jointly over its bins.
     pub fn std_error_of_sum(&self) -> f64 {
-        self.std_error_of(|row| row.iter().sum())
+        let totals = self.held_rows().map(|(row, c)| (row.iter().sum(), c));
+        std_error_from(totals, self.n)
+    }
+}
+
+/// One bin's sums per replicate held ([`Tally::column`]).
+#[derive(Clone, Debug)]
+pub struct Column {
+    sums: [f64; REPLICATES],
+    counts: [u64; REPLICATES],
+    len: usize,
+    n: u64,
+}
+
+impl Column {
+    /// The held replicates' (sum, iterations), in replicate order.
+    pub fn replicates(&self) -> impl Iterator<Item = (f64, u64)> + Clone + '_ {
+        self.sums[..self.len]
+            .iter()
+            .copied()
+            .zip(self.counts[..self.len].iter().copied())
     }
 
-    /// The standard error of Σ (or any linear statistic) `stat` of the bin
-    /// means, from `stat` of each replicate's row of sums (the formula of
-    /// [`Tally::std_error`]).
-    fn std_error_of(&self, stat: impl Fn(&[f64]) -> f64) -> f64 {
-        let filled = self.replicates_filled();
-        if filled < 2 {
+    /// The sum over all replicates.
+    pub fn sum(&self) -> f64 {
+        self.sums[..self.len].iter().sum()
+    }
+
+    /// The mean over all iterations ([`Tally::mean`]).
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 {
             return 0.0;
         }
-        let n = self.n as f64;
-        let rows = || self.held_rows().filter(|&(_, c)| c > 0);
-        let m = rows().map(|(row, _)| stat(row)).sum::<f64>() / n;
-        // The weighted deviations w·d are scaled by the largest before
-        // they are squared, so that values up to f64's range give a
-        // finite σ (squaring them raw overflows from about 1e154).
-        let dev = |row: &[f64], c: u64| {
-            let w = c as f64 / n;
-            w * (stat(row) / c as f64 - m)
-        };
-        let scale = rows().map(|(row, c)| dev(row, c).abs()).fold(0.0, f64::max);
-        if !(scale > 0.0 && scale.is_finite()) {
-            return if scale == 0.0 { 0.0 } else { f64::NAN };
-        }
-        let f = filled as f64;
-        if scale < 1e150 {
-            // The squares cannot overflow: the plain sum (the same bits as
-            // ever).
-            let mut acc = 0.0;
-            for (row, c) in rows() {
-                let w = c as f64 / n;
-                let d = stat(row) / c as f64 - m;
-                acc += w * w * d * d;
-            }
-            return (acc * f / (f - 1.0)).sqrt();
-        }
-        let acc: f64 = rows().map(|(row, c)| (dev(row, c) / scale).powi(2)).sum();
-        scale * (acc * f / (f - 1.0)).sqrt()
+        self.sum() / self.n as f64
     }
+
+    /// The standard error of the mean ([`Tally::std_error`]).
+    pub fn std_error(&self) -> f64 {
+        std_error_from(self.replicates(), self.n)
+    }
+}
+
+/// The standard error of a mean over `n` iterations from each held
+/// replicate's (sum, iterations) (the formula of [`Tally::std_error`]).
+fn std_error_from(replicates: impl Iterator<Item = (f64, u64)> + Clone, n: u64) -> f64 {
+    let rows = || replicates.clone().filter(|&(_, c)| c > 0);
+    let filled = rows().count();
+    if filled < 2 {
+        return 0.0;
+    }
+    let n = n as f64;
+    let m = rows().map(|(s, _)| s).sum::<f64>() / n;
+    // The weighted deviations w·d are scaled by the largest before
+    // they are squared, so that values up to f64's range give a
+    // finite σ (squaring them raw overflows from about 1e154).
+    let dev = |s: f64, c: u64| {
+        let w = c as f64 / n;
+        w * (s / c as f64 - m)
+    };
+    let scale = rows().map(|(s, c)| dev(s, c).abs()).fold(0.0, f64::max);
+    if !(scale > 0.0 && scale.is_finite()) {
+        return if scale == 0.0 { 0.0 } else { f64::NAN };
+    }
+    let f = filled as f64;
+    if scale < 1e150 {
+        // The squares cannot overflow: the plain sum (the same bits as
+        // ever).
+        let mut acc = 0.0;
+        for (s, c) in rows() {
+            let w = c as f64 / n;
+            let d = s / c as f64 - m;
+            acc += w * w * d * d;
+        }
+        return (acc * f / (f - 1.0)).sqrt();
+    }
+    let acc: f64 = rows().map(|(s, c)| (dev(s, c) / scale).powi(2)).sum();
+    scale * (acc * f / (f - 1.0)).sqrt()
 }
 
 #[cfg(test)]

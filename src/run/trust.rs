@@ -27,7 +27,7 @@
 //!   that): σ then has fewer than 7 degrees of freedom.
 
 use super::diagnostics::{strategy_of, Record, SHARE_STRIDE, TOP, TRACKED};
-use super::tally::Tally;
+use super::tally::{Column, Tally, REPLICATES};
 use serde::Serialize;
 
 /// Fewer iterations with a non-zero total than this: too few to trust σ.
@@ -234,6 +234,11 @@ pub struct Verdict {
 
 /// Judge bin `bin` of a group from its tally and record.
 pub fn judge(t: &Tally, r: &Record, bin: usize) -> Verdict {
+    judge_column(t, &t.column(bin), r, bin)
+}
+
+/// [`judge`], with the bin's column of sums already gathered.
+pub fn judge_column(t: &Tally, col: &Column, r: &Record, bin: usize) -> Verdict {
     let mut d = Diagnostics {
         nonzero_samples: r.totals.nonzero.get(bin).copied().unwrap_or(0),
         replicates: t.replicates_filled(),
@@ -246,16 +251,16 @@ pub fn judge(t: &Tally, r: &Record, bin: usize) -> Verdict {
             problems: vec![Problem::NoSample],
         };
     }
-    let total: f64 = t.replicate_sums(bin).sum();
-    let mean = t.mean(bin);
-    let sigma = t.std_error(bin);
+    let total = col.sum();
+    let mean = col.mean();
+    let sigma = col.std_error();
     if total != 0.0 {
         let top = r.totals.top.get(bin * TOP..(bin + 1) * TOP).unwrap_or(&[]);
         d.max_sample_share = top.first().copied().unwrap_or(0.0) / total.abs();
         d.tail_index = hill(top);
         d.max_replicate_share =
-            t.replicate_sums(bin).fold(0.0f64, |m, x| m.max(x.abs())) / total.abs();
-        d.max_replicate_z = replicate_z(t, bin);
+            col.replicates().fold(0.0f64, |m, (x, _)| m.max(x.abs())) / total.abs();
+        d.max_replicate_z = replicate_z(col);
     }
     let rel_sigma = if mean != 0.0 { sigma / mean.abs() } else { 0.0 };
     // Strategies that hold a share and have contributed too rarely for it
@@ -338,15 +343,14 @@ fn hill(top: &[f64]) -> Option<f64> {
 /// Grubbs' statistic of the replicate means of bin `bin`: the largest
 /// |m_r − m̄| over their standard deviation (unweighted, over the filled
 /// replicates).
-fn replicate_z(t: &Tally, bin: usize) -> f64 {
-    let means: Vec<f64> = t
-        .counts
-        .iter()
-        .zip(t.replicate_sums(bin))
-        .filter(|(&c, _)| c > 0)
-        .map(|(&c, s)| s / c as f64)
-        .collect();
-    let k = means.len();
+fn replicate_z(col: &Column) -> f64 {
+    let mut means = [0.0; REPLICATES];
+    let mut k = 0;
+    for (s, c) in col.replicates().filter(|&(_, c)| c > 0) {
+        means[k] = s / c as f64;
+        k += 1;
+    }
+    let means = &means[..k];
     if k < 3 {
         return 0.0;
     }

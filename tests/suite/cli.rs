@@ -137,6 +137,37 @@ fn csv_output_has_a_header_and_one_row_per_bin() {
     assert!(lines[1].starts_with("floor,0,") && lines[1].ends_with(",32,ok,"));
 }
 
+/// `-o` to a `.csv` file writes CSV (what a user naming it expects),
+/// any other name JSON, and `--format` overrides the name.
+#[test]
+fn the_output_name_chooses_csv_unless_format_says_otherwise() {
+    let header = "sensor,bin,value,std_error,unit,samples,status,reason";
+    for (name, format, csv) in [
+        ("out.csv", None, true),
+        ("OUT.CSV", None, true),
+        ("out.json", None, false),
+        ("out", None, false),
+        ("out.csv", Some("json"), false),
+        ("out.json", Some("csv"), true),
+    ] {
+        let path = tmp(name);
+        let p = path.to_str().expect("utf-8");
+        let mut args = vec!["run", "--spp", "4", "-q", "-o", p];
+        if let Some(f) = format {
+            args.extend(["--format", f]);
+        }
+        let o = radsense(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let written = std::fs::read_to_string(&path).expect("written");
+        if csv {
+            assert_eq!(written.lines().next(), Some(header), "{name} {format:?}");
+        } else {
+            let v: serde_json::Value = serde_json::from_str(&written).expect("JSON");
+            assert_eq!(v["measurements"].as_array().map(Vec::len), Some(19));
+        }
+    }
+}
+
 /// The CSV rows say exactly what the JSON measurements say, field by
 /// field (every CSV column is a key of the JSON rows; numbers equal to
 /// the last bit), for a run with a sensor whose name holds a comma and a
@@ -489,5 +520,59 @@ fn validate_and_bench_stop_quietly_on_a_closed_pipe() {
             "{args:?}: {:?} {err}",
             o.status
         );
+    }
+}
+
+/// The three writers give every row the same reason: JSON, CSV (quoted
+/// where it has a comma) and the table, for the default scene at one
+/// iteration (no error bar anywhere) and at 4 (an error bar of 3 degrees
+/// of freedom, which is a reason). Without an error bar the reason says
+/// so once, not a second time as degrees of freedom.
+#[test]
+fn json_csv_and_table_give_the_same_reasons() {
+    for spp in ["1", "4"] {
+        let out = |format: &str| {
+            let o = radsense(&["run", "--spp", spp, "--format", format]);
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            text(&o.stdout)
+        };
+        let v: serde_json::Value = serde_json::from_str(&out("json")).expect("json");
+        let rows = v["measurements"].as_array().expect("rows");
+        let json: Vec<String> = rows
+            .iter()
+            .map(|m| m["reason"].as_str().unwrap_or_default().to_string())
+            .collect();
+        let csv = out("csv");
+        let head = csv_fields(csv.lines().next().expect("header"));
+        let col = head.iter().position(|h| h == "reason").expect("reason");
+        let from_csv: Vec<String> = csv
+            .lines()
+            .skip(1)
+            .map(|l| csv_fields(l)[col].clone())
+            .collect();
+        assert_eq!(from_csv, json, "--spp {spp}: CSV reasons");
+        let table = out("table");
+        let from_table: Vec<String> = table
+            .lines()
+            .skip(2)
+            .take(rows.len())
+            .map(|l| {
+                l.split_once("  UNCONVERGED: ")
+                    .map_or("", |(_, why)| why)
+                    .to_string()
+            })
+            .collect();
+        assert_eq!(from_table, json, "--spp {spp}: table reasons");
+        for (m, why) in rows.iter().zip(&json) {
+            if m["std_error"].is_null() {
+                assert!(why.starts_with("fewer than two replicates"), "{m}");
+                assert!(!why.contains("degrees of freedom"), "{m}");
+            }
+        }
+        if spp == "1" {
+            assert!(rows.iter().all(|m| m["std_error"].is_null()));
+        } else {
+            assert!(json.iter().all(|w| w.contains("3 degrees of freedom")));
+        }
     }
 }

@@ -450,6 +450,11 @@ fn a_time_budget_holds_on_a_megapixel_camera() {
     if samples == 1 {
         assert_eq!(rows[0]["status"], "unconverged");
         assert!(rows[0]["std_error"].is_null());
+        // Without an error bar the reason says so once: the degrees of
+        // freedom of a σ that does not exist are not a second reason.
+        let why = rows[0]["reason"].as_str().expect("reason");
+        assert!(why.starts_with("fewer than two replicates"), "{why}");
+        assert!(!why.contains("degrees of freedom"), "{why}");
     }
 }
 
