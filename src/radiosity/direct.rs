@@ -33,18 +33,23 @@ pub fn mean_over(ctx: &Ctx, e: &Element, f: &dyn Fn(&QPoint) -> [f64; 2]) -> Sid
         }
         [s[0] / e.area, s[1] / e.area]
     };
-    // From orders 4 and 8: a shadow edge can make orders 1 and 2 agree by
-    // chance.
-    let mut prev = q_at(4);
-    let mut q = 8;
+    // From orders 4, 8 and 16, and two successive agreements: a shadow
+    // edge or the kink of a spot's falloff (C¹, not C²) can make two
+    // orders agree by chance closer than either is to the integral (the
+    // spot case of docs/validation.md was 2.4 times beyond |Q₈ − Q₄|).
+    let mut older = q_at(4);
+    let mut prev = q_at(8);
+    let mut q = 16;
+    let diff = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
     loop {
         let cur = q_at(q);
-        let err = (cur[0] - prev[0]).abs().max((cur[1] - prev[1]).abs());
+        let err = diff(cur, prev).max(diff(prev, older));
         let big = cur[0].abs().max(cur[1].abs());
         // Direct light is linear in the element count: held to 1e-6.
         if err <= ctx.target_rel.min(1e-6) * big + 1e-12 * big || q >= 64 {
             return (cur, err);
         }
+        older = prev;
         prev = cur;
         q *= 2;
     }

@@ -207,8 +207,9 @@ fn value(o: &Outcome, sensor: &str, bin: u32) -> (f64, f64) {
 }
 
 /// Every diffuse analytic case of scenes/analytic/exact.json: radiosity
-/// within 4 × its discretisation error (+ 1e-9 relative) and within the
-/// case's relative bound; the furnaces, where B is exact, to 1e-9.
+/// within 2 × its discretisation error (+ 1e-9 relative; the bound of
+/// `radsense validate --radiosity`, `verify::Check::passes`) and within
+/// the case's relative bound; the furnaces, where B is exact, to 1e-9.
 #[test]
 fn diffuse_analytic_cases() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -245,7 +246,7 @@ fn diffuse_analytic_cases() {
                 radsense::radiosity::verify::ANALYTIC_REL_TOL
             };
             assert!(
-                dev <= 4.0 * d + 1e-9 * e.value.abs(),
+                dev <= 2.0 * d + 1e-9 * e.value.abs(),
                 "{} {}[{}]: {v} vs {} (discretisation error {d})",
                 case.name,
                 e.sensor,
