@@ -59,8 +59,21 @@ pub fn strategy_of(k: usize) -> (usize, usize) {
 
 /// The record of one unit, filled in the hot loop (reused from unit to
 /// unit: nothing is allocated per path).
+///
+/// A unit of one iteration (a camera's: one sample of every pixel) keeps
+/// no per-bin arrays: its samples are its sums, read once at the end, and
+/// its strategy counts are a list of (bin, strategy) slots. Resetting and
+/// merging a dozen per-bin arrays for every iteration of a megapixel
+/// camera cost more than recording its contributions (issue 11).
 #[derive(Default)]
 pub struct UnitRecord {
+    /// Whether the unit is one iteration (the lists below, not the arrays).
+    one: bool,
+    /// One iteration: the (bin × [`TRACKED`] + strategy) slot of every
+    /// counted contribution.
+    hits: Vec<u32>,
+    /// One iteration: (bin, |sample| / bins) of every non-zero sample.
+    closed: Vec<(u32, f64)>,
     /// Per bin: 1 + the iteration whose total `current` holds (0: none yet).
     tag: Vec<u64>,
     /// Per bin: the total of the iteration `tag` names, so far.
@@ -81,6 +94,16 @@ impl UnitRecord {
     /// shares are recorded (replicate 0).
     pub fn start(&mut self, bins: usize, unit: &Unit) {
         self.with_shares = records_shares(unit);
+        self.shares.clear();
+        if self.with_shares {
+            self.shares.resize(bins * SHARE_STRIDE, 0.0);
+        }
+        self.one = unit.count == 1;
+        if self.one {
+            self.hits.clear();
+            self.closed.clear();
+            return;
+        }
         for (v, x) in [(&mut self.tag, 0u64), (&mut self.nonzero, 0)] {
             v.clear();
             v.resize(bins, x);
@@ -91,10 +114,6 @@ impl UnitRecord {
         self.top.resize(bins * TOP, 0.0);
         self.counts.clear();
         self.counts.resize(bins * TRACKED, 0);
-        self.shares.clear();
-        if self.with_shares {
-            self.shares.resize(bins * SHARE_STRIDE, 0.0);
-        }
     }
 
     /// Whether this unit wants the weights of every strategy.
@@ -106,6 +125,18 @@ impl UnitRecord {
     #[inline]
     pub fn record(&mut self, it: u64, c: &Contribution) {
         let b = c.bin as usize;
+        if self.one {
+            if self.with_shares {
+                self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
+            }
+            if let Some(k) = strategy_index(c.s, c.t) {
+                self.hits.push((b * TRACKED + k) as u32);
+                if self.with_shares && !c.weights.is_empty() {
+                    self.delegate(b, c);
+                }
+            }
+            return;
+        }
         let tag = it + 1;
         if self.tag[b] == tag {
             self.current[b] += c.value;
@@ -153,8 +184,20 @@ impl UnitRecord {
     }
 
     /// End the unit: close every bin and divide by the bin count, as the
-    /// sums are.
-    pub fn finish(&mut self, inv_bins: f64) {
+    /// sums are. `sums` are the unit's per-bin sums before that division
+    /// (a one-iteration unit's samples).
+    pub fn finish(&mut self, inv_bins: f64, sums: &[f64]) {
+        if self.one {
+            for (b, &x) in sums.iter().enumerate() {
+                if x != 0.0 {
+                    self.closed.push((b as u32, x.abs() * inv_bins));
+                }
+            }
+            for x in self.shares.iter_mut() {
+                *x *= inv_bins;
+            }
+            return;
+        }
         for b in 0..self.tag.len() {
             self.close(b);
             self.tag[b] = 0;
@@ -232,6 +275,18 @@ impl Record {
 impl Totals {
     /// Add a unit's counts and maxima (any order gives the same result).
     pub fn add(&mut self, u: &UnitRecord) {
+        if u.one {
+            for &(b, x) in &u.closed {
+                let b = b as usize;
+                self.nonzero[b] += 1;
+                insert_top(&mut self.top[b * TOP..(b + 1) * TOP], x);
+            }
+            for &i in &u.hits {
+                let a = &mut self.counts[i as usize];
+                *a = a.saturating_add(1);
+            }
+            return;
+        }
         for (a, b) in self.nonzero.iter_mut().zip(&u.nonzero) {
             *a += b;
         }
@@ -308,6 +363,80 @@ mod tests {
         assert!(seen.iter().all(|&x| x));
         assert_eq!(strategy_index(1, 0), None);
         assert_eq!(strategy_index(3, 2), None);
+    }
+
+    /// A one-iteration unit's lists give the group record the per-bin
+    /// arrays would have given it: the same contributions, recorded as
+    /// one iteration of a unit of one (a camera's) and of a unit of two
+    /// (whose second iteration is empty), add the same counts, non-zero
+    /// samples and largest samples, bit for bit, with and without shares.
+    #[test]
+    fn one_iteration_lists_equal_the_per_bin_arrays() {
+        let bins = 37;
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let made: Vec<(u32, f64, usize, usize)> = (0..500)
+            .map(|_| {
+                let r = next();
+                let (s, t) =
+                    [(0, 2), (1, 1), (1, 2), (2, 1), (0, 3), (2, 3), (1, 4)][(r % 7) as usize];
+                let v = ((r >> 8) % 1000) as f64 * 1e-3 - 0.25;
+                ((r >> 32) as u32 % bins, v, s, t)
+            })
+            .collect();
+        let weights = [0.25, 0.5, 0.25, 0.0, 0.0, 0.0];
+        for index in [3, 0] {
+            let mut totals = Vec::new();
+            for count in [1, 2] {
+                let unit = Unit {
+                    group: 0,
+                    index,
+                    first: 10,
+                    count,
+                    per_unit: count,
+                };
+                let mut rec = UnitRecord::default();
+                rec.start(bins as usize, &unit);
+                let mut sums = vec![0.0; bins as usize];
+                for &(bin, value, s, t) in &made {
+                    sums[bin as usize] += value;
+                    let w = if rec.wants_weights() {
+                        &weights[..s + t + 1]
+                    } else {
+                        &[]
+                    };
+                    rec.record(
+                        10,
+                        &Contribution {
+                            bin,
+                            value,
+                            s,
+                            t,
+                            weights: w,
+                        },
+                    );
+                }
+                rec.finish(1.0 / f64::from(bins), &sums);
+                let mut r = Record::new(bins as usize);
+                r.totals.add(&rec);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let shares = rec.shares().map(bits);
+                totals.push((
+                    r.totals.nonzero,
+                    r.totals.counts,
+                    bits(&r.totals.top),
+                    shares,
+                ));
+            }
+            assert_eq!(totals[0], totals[1], "unit {index}");
+            assert!(totals[0].0.iter().filter(|&&n| n > 0).count() > 30);
+            assert_eq!(totals[0].3.is_some(), index == 0);
+        }
     }
 
     #[test]

@@ -176,8 +176,8 @@ pub fn run_unit(
             );
         }
     }
+    rec.finish(1.0 / f64::from(bins), sums);
     scale(sums, bins);
-    rec.finish(1.0 / f64::from(bins));
 }
 
 /// Every contribution is divided by the bin count: the group's densities
@@ -295,8 +295,8 @@ pub fn run_unit_tiled(
         }
         next += n as u64;
     }
+    rec.finish(1.0 / f64::from(bins), sums);
     scale(sums, bins);
-    rec.finish(1.0 / f64::from(bins));
     counters
 }
 
