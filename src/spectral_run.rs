@@ -106,49 +106,29 @@ pub fn run_bands(
         first.bands.iter().map(|b| b.label()).collect()
     };
     let mut bands = Vec::with_capacity(count);
-    let mut total: Option<RunResult> = None;
     let mut seeds = Vec::with_capacity(count);
-    let mut spent = 0.0;
-    for b in 0..count {
+    // Band b with `spent` seconds gone before it (its share of --time).
+    let mut run_at = |b: usize, scene: &Scene, spent: f64| {
         let s = band_settings(settings, b, count, spent);
         seeds.push(s.seed);
-        let loaded;
-        let scene = if b == 0 {
-            &first
-        } else {
-            loaded = load(b)?;
-            &loaded
-        };
-        let result = run_band(b, scene, &s);
-        spent += result.time_s;
+        let band = run_band(b, scene, &s);
         bands.push(
-            output::rows(scene, &result)
+            output::rows(scene, &band)
                 .into_iter()
                 .map(BandRow::of)
                 .collect(),
         );
-        let interrupted = result.interrupted;
-        total = Some(match total {
-            None => result,
-            Some(mut t) => {
-                t.counters.add(&result.counters);
-                t.paths += result.paths;
-                t.time_s += result.time_s;
-                for n in result.partial_reach {
-                    if !t.partial_reach.contains(&n) {
-                        t.partial_reach.push(n);
-                    }
-                }
-                t.interrupted |= interrupted;
-                t
-            }
-        });
-        if interrupted && b + 1 < count {
-            return Err(SpectralError::Interrupted(b, count));
+        band
+    };
+    let mut result = run_at(0, &first, 0.0);
+    for b in 1..count {
+        if result.interrupted {
+            return Err(SpectralError::Interrupted(b - 1, count));
         }
+        let scene = load(b)?;
+        let band = run_at(b, &scene, result.time_s);
+        merge_band(&mut result, band);
     }
-    // `count` ≥ 1, so there is a result.
-    let mut result = total.unwrap_or_else(|| unreachable!("at least one band runs"));
     if count > 1 {
         result.partial_reach.push(format!(
             "spectral scene: {count} bands ({}), each measured by its own run of the estimator (seeds {}{}); every channel is a weighted sum of its sensor's band values, and its standard error adds the bands' variances (docs/physics.md, \"Spectra\")",
@@ -167,6 +147,22 @@ pub fn run_bands(
         labels,
         result,
     })
+}
+
+/// Add band `band`'s run to the runs before it: counts and times summed,
+/// notes merged. The groups are the latest band's (the one a signal may
+/// have stopped: what the interruption message counts).
+fn merge_band(t: &mut RunResult, band: RunResult) {
+    t.counters.add(&band.counters);
+    t.paths += band.paths;
+    t.time_s += band.time_s;
+    for n in band.partial_reach {
+        if !t.partial_reach.contains(&n) {
+            t.partial_reach.push(n);
+        }
+    }
+    t.interrupted |= band.interrupted;
+    t.groups = band.groups;
 }
 
 impl SpectralRun {

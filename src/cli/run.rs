@@ -535,7 +535,10 @@ fn run_spectral(
 
 /// After the outputs of a run that a signal stopped: say so, and exit
 /// with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
-fn interrupted_exit(result: &RunResult, state_file: Option<&Path>) -> Result<(), Failure> {
+pub(super) fn interrupted_exit(
+    result: &RunResult,
+    state_file: Option<&Path>,
+) -> Result<(), Failure> {
     if !result.interrupted {
         return Ok(());
     }

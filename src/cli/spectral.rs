@@ -102,10 +102,9 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     let names = (scene_name.as_str(), sensors_name.as_str());
     pool.install(|| write_vector(&outputs, names, &settings, &run.result, &rows))?;
     if run.result.interrupted {
-        return Err(Failure {
-            code: 128 + crate::run::interrupt::signal().unwrap_or(2),
-            message: String::new(),
-        });
+        // The last band was stopped: its rows say "interrupted", and the
+        // exit says so as a grey run's does.
+        return super::run::interrupted_exit(&run.result, None);
     }
     let base = outputs.sensors.and_then(Path::parent);
     let dest = outputs.views.images(base.unwrap_or(Path::new("")));
