@@ -5,7 +5,7 @@
 
 use crate::support::run::{command, fresh_dir, text};
 use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 
 /// The spectral room measured in its first two bands only.
@@ -60,24 +60,33 @@ fn interrupt(mut child: Child, said: &mut String) -> Option<i32> {
     status.code()
 }
 
-#[test]
-fn a_signal_before_the_last_band_writes_nothing_and_says_which_band() {
-    let dir = fresh_dir("spectral-sig-1");
+/// Run the two-band room in a fresh directory under the stopping rule
+/// `stop` with `-o out.json`, and interrupt it once band `band` has
+/// started: the directory, the output path and what the run said.
+fn interrupted_at(tag: &str, stop: [&str; 2], band: usize) -> (PathBuf, PathBuf, String) {
+    let dir = fresh_dir(tag);
     let scene = two_band_scene(&dir);
     let out = dir.join("out.json");
     let o = out.to_str().expect("utf-8");
+    let sensors = "sensors/spectral_room.json";
     let args = [
         "run",
         &scene,
         "--sensors",
-        "sensors/spectral_room.json",
-        "--spp",
-        "100000000",
+        sensors,
+        stop[0],
+        stop[1],
         "-o",
         o,
     ];
-    let (child, mut said) = run_until_band(&args, 1);
+    let (child, mut said) = run_until_band(&args, band);
     assert_eq!(interrupt(child, &mut said), Some(130), "{said}");
+    (dir, out, said)
+}
+
+#[test]
+fn a_signal_before_the_last_band_writes_nothing_and_says_which_band() {
+    let (dir, out, said) = interrupted_at("spectral-sig-1", ["--spp", "100000000"], 1);
     assert!(said.contains("interrupted during band 1 of 2"), "{said}");
     assert!(!out.exists(), "a partial spectral output was written");
     let left: Vec<_> = std::fs::read_dir(&dir)
@@ -91,23 +100,8 @@ fn a_signal_before_the_last_band_writes_nothing_and_says_which_band() {
 
 #[test]
 fn a_signal_in_the_last_band_writes_the_rows_marked_interrupted() {
-    let dir = fresh_dir("spectral-sig-2");
-    let scene = two_band_scene(&dir);
-    let out = dir.join("out.json");
-    let o = out.to_str().expect("utf-8");
     // Each band gets half of the 6 s: band 2 starts after about 3 s.
-    let args = [
-        "run",
-        &scene,
-        "--sensors",
-        "sensors/spectral_room.json",
-        "--time",
-        "6",
-        "-o",
-        o,
-    ];
-    let (child, mut said) = run_until_band(&args, 2);
-    assert_eq!(interrupt(child, &mut said), Some(130), "{said}");
+    let (_, out, said) = interrupted_at("spectral-sig-2", ["--time", "6"], 2);
     assert!(said.contains("radsense: interrupted by SIGINT"), "{said}");
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("json");
