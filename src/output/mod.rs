@@ -269,6 +269,17 @@ pub fn notes(settings: &Settings, result: &RunResult) -> Vec<String> {
         n.push(INTERRUPTED_NOTE.to_string());
     }
     n.extend(result.partial_reach.iter().cloned());
+    if let Some(t) = settings.stop.time {
+        // A run never cuts short its first unit of each group (src/run/
+        // mod.rs, `must_run`): a megapixel camera's pass can outlast the
+        // budget, and the reader should not think the limit was ignored.
+        if !result.interrupted && result.time_s > 1.2 * t + 0.1 {
+            n.push(format!(
+                "the run took {:.2} s against --time {t} s: the work every run does whatever the budget (one iteration of each sensor group, every pixel of a camera; for small groups one unit per replicate) took longer than the budget",
+                result.time_s
+            ));
+        }
+    }
     if let Some(d) = settings.estimator.max_depth {
         n.push(format!(
             "paths truncated at {d} bounces: the estimates are biased low"

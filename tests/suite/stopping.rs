@@ -343,6 +343,11 @@ fn time_budget_ends_near_the_budget_and_reruns_bit_for_bit() {
         (0.3 * budget..=1.2 * budget).contains(&t),
         "ran {t} s of a {budget} s budget"
     );
+    // Within the budget: no note says it was exceeded.
+    let notes = timed["notes"].as_array().expect("notes");
+    assert!(notes
+        .iter()
+        .all(|n| !n.as_str().unwrap_or("").contains("against --time")));
     let m = &timed["measurements"][0];
     let n = m["samples"].as_u64().expect("samples");
     let first_round = 32 * radsense::run::plan::unit_iterations(1, None);
@@ -354,4 +359,53 @@ fn time_budget_ends_near_the_budget_and_reruns_bit_for_bit() {
         let (a, b) = (m[key].as_f64().expect(key), f[key].as_f64().expect(key));
         assert_eq!(a.to_bits(), b.to_bits(), "{key}: {a} vs {b}");
     }
+}
+
+/// A camera whose first pass (every pixel once) outlasts `--time`: the
+/// run still gives every pixel its sample, and a note says that the
+/// budget was exceeded and why.
+#[test]
+fn a_first_pass_longer_than_the_budget_is_said() {
+    let dir = crate::support::run::fresh_dir("time-pass");
+    let sensors = dir.join("cam.json");
+    std::fs::write(
+        &sensors,
+        r#"{"sensors": [{"name": "cam", "type": "thin_lens", "position": [0, -0.95, 1.0],
+            "look_at": [0, 0, 0.9], "up": [0, 0, 1], "fov_deg": 70, "resolution": [512, 512]}]}"#,
+    )
+    .expect("write");
+    let o = crate::support::run::command(&[
+        "run",
+        "scenes/default.json",
+        "--sensors",
+        sensors.to_str().expect("utf-8"),
+        "--time",
+        "0.01",
+        "-o",
+        dir.join("out.json").to_str().expect("utf-8"),
+        "-q",
+    ])
+    .output()
+    .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out.json")).expect("out"))
+            .expect("json");
+    let t = v["time_s"].as_f64().expect("time_s");
+    assert!(t > 0.112, "one pass of 512² took only {t} s");
+    let notes: Vec<&str> = v["notes"]
+        .as_array()
+        .expect("notes")
+        .iter()
+        .filter_map(|n| n.as_str())
+        .collect();
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("against --time 0.01 s") && n.contains("every pixel of a camera")),
+        "{notes:?}"
+    );
+    let rows = v["measurements"].as_array().expect("rows");
+    assert_eq!(rows.len(), 512 * 512);
+    assert!(rows.iter().all(|r| r["samples"] == 1));
 }
