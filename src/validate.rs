@@ -230,55 +230,76 @@ pub fn run_case_with(
     seed: u64,
     scale: f64,
 ) -> Result<Vec<Check>, InputError> {
-    let scene_path: PathBuf = root.join("scenes/analytic").join(&case.scene);
-    let sensors_path: PathBuf = root.join("sensors/analytic").join(&case.sensors);
-    let scene = crate::scene::load_files(&scene_path, &sensors_path)?;
     let spp = ((case.spp as f64 * scale) as u64).max(2);
     let mut settings = Settings::fixed(strategies, seed, spp);
     settings.estimator.heuristic = heuristic;
-    // A spectral case runs band by band (docs/physics.md, "Spectra").
-    let spectral;
-    let grey;
-    let rows = if scene.is_spectral() {
-        let (st, nt) = (
-            crate::scene::load::read_text(&scene_path)?,
-            crate::scene::load::read_text(&sensors_path)?,
-        );
-        let (sn, nn) = (
-            scene_path.display().to_string(),
-            sensors_path.display().to_string(),
-        );
-        let load = |b: usize| crate::scene::load::load_texts_band(&st, &sn, &nt, &nn, b);
-        spectral = crate::spectral_run::run_bands(scene, &settings, &load, &mut |_, sc, s| {
-            run::run(sc, s, &mut |_, _| {})
-        })
-        .map_err(|e| match e {
-            crate::spectral_run::SpectralError::Input(e) => e,
-            crate::spectral_run::SpectralError::Interrupted(..) => InputError {
-                file: case.scene.clone(),
-                field: String::new(),
-                message: "interrupted".into(),
-            },
-        })?;
-        spectral.rows()
-    } else {
-        grey = scene;
-        let result = run::run(&grey, &settings, &mut |_, _| {});
-        output::rows(&grey, &result)
-    };
+    with_case_rows(root, case, &settings, |rows| {
+        check_rows(case, rows, strategies, heuristic, spp, scale)
+    })?
+}
+
+/// The rows of one run of `case` under `settings`, handed to `f`: a
+/// spectral case runs band by band and its rows are its channels
+/// (docs/physics.md, "Spectra"), as `radsense run` gives them.
+pub fn with_case_rows<R>(
+    root: &Path,
+    case: &Case,
+    settings: &Settings,
+    f: impl FnOnce(&[output::Row]) -> R,
+) -> Result<R, InputError> {
+    let scene_path: PathBuf = root.join("scenes/analytic").join(&case.scene);
+    let sensors_path: PathBuf = root.join("sensors/analytic").join(&case.sensors);
+    let scene = crate::scene::load_files(&scene_path, &sensors_path)?;
+    if !scene.is_spectral() {
+        let result = run::run(&scene, settings, &mut |_, _| {});
+        return Ok(f(&output::rows(&scene, &result)));
+    }
+    let (st, nt) = (
+        crate::scene::load::read_text(&scene_path)?,
+        crate::scene::load::read_text(&sensors_path)?,
+    );
+    let (sn, nn) = (
+        scene_path.display().to_string(),
+        sensors_path.display().to_string(),
+    );
+    let load = |b: usize| crate::scene::load::load_texts_band(&st, &sn, &nt, &nn, b);
+    let spectral = crate::spectral_run::run_bands(scene, settings, &load, &mut |_, sc, s| {
+        run::run(sc, s, &mut |_, _| {})
+    })
+    .map_err(|e| match e {
+        crate::spectral_run::SpectralError::Input(e) => e,
+        crate::spectral_run::SpectralError::Interrupted(..) => InputError {
+            file: case.scene.clone(),
+            field: String::new(),
+            message: "interrupted".into(),
+        },
+    })?;
+    Ok(f(&spectral.rows()))
+}
+
+/// The row of exact value `e` among `rows` (by sensor, bin and channel).
+pub fn row_of<'r, 'a>(rows: &'r [output::Row<'a>], e: &Exact) -> Option<&'r output::Row<'a>> {
+    rows.iter()
+        .find(|r| r.sensor == e.sensor && r.bin == e.bin && r.channel == e.channel.as_deref())
+}
+
+/// The checks of `case`'s exact values against `rows`.
+fn check_rows(
+    case: &Case,
+    rows: &[output::Row],
+    strategies: Strategies,
+    heuristic: Heuristic,
+    spp: u64,
+    scale: f64,
+) -> Result<Vec<Check>, InputError> {
     case.exact
         .iter()
         .map(|e| {
-            let row = rows
-                .iter()
-                .find(|r| {
-                    r.sensor == e.sensor && r.bin == e.bin && r.channel == e.channel.as_deref()
-                })
-                .ok_or_else(|| InputError {
-                    file: "scenes/analytic/exact.json".into(),
-                    field: format!("cases[{}].exact", case.name),
-                    message: format!("no measurement {}[{}] in {}", e.sensor, e.bin, case.sensors),
-                })?;
+            let row = row_of(rows, e).ok_or_else(|| InputError {
+                file: "scenes/analytic/exact.json".into(),
+                field: format!("cases[{}].exact", case.name),
+                message: format!("no measurement {}[{}] in {}", e.sensor, e.bin, case.sensors),
+            })?;
             if row.unit != e.unit {
                 return Err(InputError {
                     file: "scenes/analytic/exact.json".into(),

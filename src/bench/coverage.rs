@@ -10,8 +10,7 @@
 //! who trusts only `ok` rows gets).
 
 use crate::estimator::Strategies;
-use crate::output;
-use crate::run::{self, Settings};
+use crate::run::Settings;
 use crate::scene::InputError;
 use crate::validate::Case;
 use std::path::Path;
@@ -71,6 +70,37 @@ fn fraction(k: u64, n: u64) -> (f64, f64) {
     (p, (p * (1.0 - p) / n as f64).sqrt())
 }
 
+impl Coverage {
+    /// Count the interval of `row` against the exact value `exact`.
+    fn add(&mut self, row: &crate::output::Row, exact: f64) {
+        let (Some(v), Some(sigma)) = (row.value, row.std_error) else {
+            return;
+        };
+        let dof = row
+            .verdict
+            .as_ref()
+            .map_or(1, |v| v.diagnostics.replicates)
+            .saturating_sub(1)
+            .max(1) as f64;
+        let dev = (v - exact).abs();
+        // A zero-variance estimator (the centre of a glass sphere) is
+        // exact up to rounding.
+        let hit = dev <= 1e-12 * exact.abs();
+        self.intervals += 1;
+        let mut covers = [false; 3];
+        for (i, &(_, z)) in LEVELS.iter().enumerate() {
+            covers[i] = hit || dev <= student(z, dof) * sigma;
+            self.covered[i] += u64::from(covers[i]);
+        }
+        if row.flagged() {
+            self.flagged += 1;
+        } else {
+            self.ok.0 += 1;
+            self.ok.1 += u64::from(covers[1]);
+        }
+    }
+}
+
 /// Run `case` `runs` times with `strategies` at `scale` times its
 /// iterations.
 pub fn case_coverage(
@@ -80,10 +110,6 @@ pub fn case_coverage(
     runs: u64,
     scale: f64,
 ) -> Result<Coverage, InputError> {
-    let scene = crate::scene::load_files(
-        &root.join("scenes/analytic").join(&case.scene),
-        &root.join("sensors/analytic").join(&case.sensors),
-    )?;
     let spp = ((case.spp as f64 * scale) as u64).max(2);
     let mut c = Coverage {
         case: case.name.clone(),
@@ -94,38 +120,15 @@ pub fn case_coverage(
     };
     for seed in 1..=runs {
         let settings = Settings::fixed(strategies, seed, spp);
-        let result = run::run(&scene, &settings, &mut |_, _| {});
-        let rows = output::rows(&scene, &result);
-        for e in case.exact.iter() {
-            let Some(row) = rows.iter().find(|r| r.sensor == e.sensor && r.bin == e.bin) else {
-                continue;
-            };
-            let (Some(v), Some(sigma)) = (row.value, row.std_error) else {
-                continue;
-            };
-            let dof = row
-                .verdict
-                .as_ref()
-                .map_or(1, |v| v.diagnostics.replicates)
-                .saturating_sub(1)
-                .max(1) as f64;
-            let dev = (v - e.value).abs();
-            // A zero-variance estimator (the centre of a glass sphere) is
-            // exact up to rounding.
-            let exact = dev <= 1e-12 * e.value.abs();
-            c.intervals += 1;
-            let mut covers = [false; 3];
-            for (i, &(_, z)) in LEVELS.iter().enumerate() {
-                covers[i] = exact || dev <= student(z, dof) * sigma;
-                c.covered[i] += u64::from(covers[i]);
+        // Spectral cases by band, their rows the channels (as `validate`).
+        crate::validate::with_case_rows(root, case, &settings, |rows| {
+            for e in case.exact.iter() {
+                let Some(row) = crate::validate::row_of(rows, e) else {
+                    continue;
+                };
+                c.add(row, e.value);
             }
-            if row.flagged() {
-                c.flagged += 1;
-            } else {
-                c.ok.0 += 1;
-                c.ok.1 += u64::from(covers[1]);
-            }
-        }
+        })?;
     }
     Ok(c)
 }

@@ -18,6 +18,9 @@ fn intervals_cover_the_exact_values_as_often_as_they_say() {
         ("parallel_squares", 0.005),
         ("disk_probe", 0.005),
         ("furnace_05", 0.01),
+        // Spectral: the channels of two bands (the rows `radsense run`
+        // gives, not band 0's grey values).
+        ("spectral_furnace", 0.01),
     ] {
         let case = cases.iter().find(|c| c.name == name).expect("case");
         for s in [Strategies::Bdpt, Strategies::Path, Strategies::Light] {
