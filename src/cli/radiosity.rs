@@ -5,7 +5,8 @@
 
 use super::{pool, usage, write_measurements, Failure, FormatArg};
 use crate::output;
-use crate::radiosity::{self, report, Method, Options, Problem};
+use crate::radiosity::report::{self, Context};
+use crate::radiosity::{self, Method, Options, Problem};
 use crate::scene::Scene;
 use clap::{Args, ValueEnum};
 use std::io::Write;
@@ -49,41 +50,94 @@ pub(super) struct Request<'a> {
     pub args: &'a RadiosityArgs,
 }
 
+impl RadiosityArgs {
+    /// The solver's options.
+    fn options(&self) -> Options {
+        Options {
+            max_element: self.max_element,
+            method: match self.solver {
+                SolverArg::Auto => Method::Auto,
+                SolverArg::Dense => Method::Dense,
+                SolverArg::Iterative => Method::Iterative,
+            },
+            ..Options::default()
+        }
+    }
+}
+
 /// Solve and write the outputs (`-o`, `--format`, `--quiet`): with `-o`,
 /// a one-line summary instead of the table, as for the other estimators.
 pub(super) fn run(a: &Request) -> Result<(), Failure> {
-    let r = a.args;
-    let opts = Options {
-        max_element: r.max_element,
-        method: match r.solver {
-            SolverArg::Auto => Method::Auto,
-            SolverArg::Dense => Method::Dense,
-            SolverArg::Iterative => Method::Iterative,
-        },
-        ..Options::default()
+    let opts = a.args.options();
+    let o = solve(a, &|p| radiosity::run(a.scene, p, &opts))?;
+    let rows = report::rows(&o);
+    let c = Context {
+        scene: a.scene_name,
+        sensors: a.sensors_name,
+        opts: &opts,
+        outcome: &o,
+        time_s: o.seconds[3],
+        notes: &[],
     };
+    write(a, &c, &rows)
+}
+
+/// [`run`] for a spectral scene: one solve per band, `load(b)` loading
+/// band b, and the channels of the sensors' responses
+/// (`radiosity::spectral`).
+pub(super) fn run_spectral(
+    a: &Request,
+    load: &(dyn Fn(usize) -> Result<Scene, crate::input::InputError> + Sync),
+) -> Result<(), Failure> {
+    let opts = a.args.options();
+    let s = solve(a, &|p| {
+        radiosity::spectral::run_bands(a.scene, load, p, &opts)
+    })?;
+    let rows = s.rows(a.scene);
+    let notes = [
+        s.note(),
+        format!("largest residual over the bands: {:.1e}", s.residual()),
+    ];
+    let c = Context {
+        scene: a.scene_name,
+        sensors: a.sensors_name,
+        opts: &opts,
+        outcome: &s.outcomes[0],
+        time_s: s.seconds(),
+        notes: &notes,
+    };
+    write(a, &c, &rows)
+}
+
+/// Run `solve` for the request's files on `--threads` threads; its
+/// errors are bad input (exit 2).
+fn solve<T: Send>(
+    a: &Request,
+    solve: &(dyn Fn(&Problem) -> Result<T, radiosity::Error> + Sync),
+) -> Result<T, Failure> {
     let problem = Problem {
         scene_file: a.scene_name,
         sensors_file: a.sensors_name,
     };
-    let pool = pool(a.threads)?;
-    let o = pool
-        .install(|| radiosity::run(a.scene, &problem, &opts))
-        .map_err(|e| usage(e.to_string()))?;
-    let rows = report::rows(&o);
-    let (sn, nn) = (a.scene_name, a.sensors_name);
+    pool(a.threads)?
+        .install(|| solve(&problem))
+        .map_err(|e| usage(e.to_string()))
+}
+
+/// Write the rows to `-o` or the terminal, as `--format` says.
+fn write(a: &Request, c: &Context, rows: &[output::Row]) -> Result<(), Failure> {
     let render = |f: FormatArg, w: &mut dyn Write| -> std::io::Result<()> {
         match f {
-            FormatArg::Json => report::write_json(w, sn, nn, &opts, &o, &rows),
-            FormatArg::Csv => output::write_csv(w, &rows),
-            FormatArg::Table => report::write_table(w, sn, nn, &o),
+            FormatArg::Json => report::write_json(w, c, rows),
+            FormatArg::Csv => output::write_csv(w, rows),
+            FormatArg::Table => report::write_table(w, c, rows),
         }
     };
     write_measurements(a.output, a.format, a.quiet, &render, &|path| {
         format!(
             "radsense: {} radiosity measurements of {} written to {}",
             rows.len(),
-            sn,
+            a.scene_name,
             path.display()
         )
     })

@@ -104,3 +104,41 @@ pub(super) fn write_vector(
     })?;
     Ok(())
 }
+
+/// After the outputs of a run that a signal stopped: say so, and exit
+/// with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+pub(super) fn interrupted_exit(
+    result: &RunResult,
+    state_file: Option<&Path>,
+) -> Result<(), Failure> {
+    if !result.interrupted {
+        return Ok(());
+    }
+    let sig = crate::run::interrupt::signal().unwrap_or(2);
+    let ns = result
+        .groups
+        .iter()
+        .filter(|g| g.unreachable.is_none())
+        .map(|g| g.tally.n);
+    let (lo, hi) = (ns.clone().min().unwrap_or(0), ns.max().unwrap_or(0));
+    let iterations = if lo == hi {
+        lo.to_string()
+    } else {
+        format!("{lo}–{hi}")
+    };
+    let resume = match state_file {
+        Some(p) => format!(
+            "; the state is in {p}: the same command with --resume {p} continues it",
+            p = p.display()
+        ),
+        None => "; without --checkpoint the work done cannot be resumed".into(),
+    };
+    eprintln!(
+        "radsense: interrupted by {} after {iterations} iterations: the results of the iterations done are marked \"interrupted\"{resume}",
+        crate::run::interrupt::signal_name(sig)
+    );
+    Err(Failure {
+        code: 128 + sig,
+        message: String::new(),
+    })
+}

@@ -1,7 +1,7 @@
 //! `radsense run`: read the settings, load the scene, run, write the
 //! outputs (the measurement vector, camera images, previews).
 
-use super::results::{write_outputs, Loaded, Outputs};
+use super::results::{interrupted_exit, write_outputs, Loaded, Outputs};
 use super::state::{self, StateArgs};
 use super::views::ViewArgs;
 use super::{
@@ -12,7 +12,7 @@ use crate::math::sampler::SamplerKind;
 use crate::output::{self, preview};
 use crate::run::checkpoint::Identity;
 use crate::run::inputs::InputFile;
-use crate::run::{RunResult, Settings, Shard, State, Stop};
+use crate::run::{Settings, Shard, State, Stop};
 use crate::scene::load::{load_files, load_texts, DEFAULT_SCENE, DEFAULT_SENSORS};
 use clap::{Args, ValueEnum};
 use std::io::IsTerminal;
@@ -118,6 +118,20 @@ pub(super) struct RunArgs {
 
 impl RunArgs {
     /// Where the results go.
+    /// What `--estimator radiosity` reads, for the scene `loaded`.
+    fn radiosity_request<'a>(&'a self, loaded: &'a Loaded) -> super::radiosity::Request<'a> {
+        super::radiosity::Request {
+            scene: &loaded.scene,
+            scene_name: &loaded.scene_name,
+            sensors_name: &loaded.sensors_name,
+            output: self.output.as_deref(),
+            format: self.format,
+            quiet: self.quiet,
+            threads: self.threads,
+            args: &self.radiosity,
+        }
+    }
+
     fn outputs(&self) -> Outputs<'_> {
         Outputs {
             output: self.output.as_deref(),
@@ -344,16 +358,7 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             base.unwrap_or(Path::new("")),
             None,
         )?;
-        return super::radiosity::run(&super::radiosity::Request {
-            scene: &loaded.scene,
-            scene_name: &loaded.scene_name,
-            sensors_name: &loaded.sensors_name,
-            output: a.output.as_deref(),
-            format: a.format,
-            quiet: a.quiet,
-            threads: a.threads,
-            args: &a.radiosity,
-        });
+        return super::radiosity::run(&a.radiosity_request(&loaded));
     }
     // Checked before the run: no camera is bad input, not a late failure.
     let previews = a
@@ -501,10 +506,6 @@ fn run_spectral(
 ) -> Result<(), Failure> {
     let refused = [
         ("--estimator auto", a.estimator == EstimatorArg::Auto),
-        (
-            "--estimator radiosity",
-            a.estimator == EstimatorArg::Radiosity,
-        ),
         ("--checkpoint", a.state.checkpoint.is_some()),
         ("--resume", a.state.resume.is_some()),
         ("--shard", shard.is_some()),
@@ -523,6 +524,16 @@ fn run_spectral(
     };
     let base = sensors.parent().unwrap_or(Path::new(""));
     outputs::check(a.output.as_deref(), &loaded.scene, base, None)?;
+    if a.estimator == EstimatorArg::Radiosity {
+        // One solve per band (docs/radiosity.md, "Spectral scenes").
+        let files = super::spectral::BandFiles::read(
+            (scene, sensors),
+            &loaded.scene,
+            &loaded.scene_name,
+            &loaded.sensors_name,
+        )?;
+        return super::radiosity::run_spectral(&a.radiosity_request(&loaded), &|b| files.load(b));
+    }
     super::spectral::run(super::spectral::Request {
         settings,
         loaded,
@@ -530,43 +541,5 @@ fn run_spectral(
         outputs: a.outputs(),
         threads: a.threads,
         max_memory: a.max_memory,
-    })
-}
-
-/// After the outputs of a run that a signal stopped: say so, and exit
-/// with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
-pub(super) fn interrupted_exit(
-    result: &RunResult,
-    state_file: Option<&Path>,
-) -> Result<(), Failure> {
-    if !result.interrupted {
-        return Ok(());
-    }
-    let sig = crate::run::interrupt::signal().unwrap_or(2);
-    let ns = result
-        .groups
-        .iter()
-        .filter(|g| g.unreachable.is_none())
-        .map(|g| g.tally.n);
-    let (lo, hi) = (ns.clone().min().unwrap_or(0), ns.max().unwrap_or(0));
-    let iterations = if lo == hi {
-        lo.to_string()
-    } else {
-        format!("{lo}–{hi}")
-    };
-    let resume = match state_file {
-        Some(p) => format!(
-            "; the state is in {p}: the same command with --resume {p} continues it",
-            p = p.display()
-        ),
-        None => "; without --checkpoint the work done cannot be resumed".into(),
-    };
-    eprintln!(
-        "radsense: interrupted by {} after {iterations} iterations: the results of the iterations done are marked \"interrupted\"{resume}",
-        crate::run::interrupt::signal_name(sig)
-    );
-    Err(Failure {
-        code: 128 + sig,
-        message: String::new(),
     })
 }

@@ -29,6 +29,49 @@ pub(super) struct Request<'a> {
     pub(super) max_memory: Option<u64>,
 }
 
+/// The scene and sensor texts, read once, from which the bands beyond the
+/// first are loaded.
+pub(super) struct BandFiles {
+    texts: Option<(String, String)>,
+    scene_name: String,
+    sensors_name: String,
+}
+
+impl BandFiles {
+    /// Read `files` (scene, sensors) if `scene` (loaded at band 0) has
+    /// more than one band.
+    pub(super) fn read(
+        files: (&Path, &Path),
+        scene: &crate::scene::Scene,
+        scene_name: &str,
+        sensors_name: &str,
+    ) -> Result<Self, Failure> {
+        let texts = if scene.bands.len() > 1 {
+            Some((read_text(files.0)?, read_text(files.1)?))
+        } else {
+            None
+        };
+        Ok(BandFiles {
+            texts,
+            scene_name: scene_name.to_string(),
+            sensors_name: sensors_name.to_string(),
+        })
+    }
+
+    /// The scene at band `b`.
+    pub(super) fn load(&self, b: usize) -> Result<crate::scene::Scene, crate::input::InputError> {
+        let (st, nt) = self
+            .texts
+            .as_ref()
+            .ok_or_else(|| crate::input::InputError {
+                file: self.scene_name.clone(),
+                field: "bands_nm".into(),
+                message: "no band beyond the first".into(),
+            })?;
+        load_texts_band(st, &self.scene_name, nt, &self.sensors_name, b)
+    }
+}
+
 /// Run every band, then write the channels.
 pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     let Request {
@@ -49,19 +92,8 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     crate::run::memory::check_held(&scene, pool.current_num_threads(), &held, max_memory)
         .map_err(super::usage)?;
     let count = scene.bands.len().max(1);
-    let texts = if count > 1 {
-        Some((read_text(files.0)?, read_text(files.1)?))
-    } else {
-        None
-    };
-    let load = |b: usize| {
-        let (st, nt) = texts.as_ref().ok_or_else(|| crate::input::InputError {
-            file: scene_name.clone(),
-            field: "bands_nm".into(),
-            message: "no band beyond the first".into(),
-        })?;
-        load_texts_band(st, &scene_name, nt, &sensors_name, b)
-    };
+    let files = BandFiles::read(files, &scene, &scene_name, &sensors_name)?;
+    let load = |b: usize| files.load(b);
     let show_progress = !outputs.quiet && std::io::stderr().is_terminal();
     let labels: Vec<String> = scene.bands.iter().map(|b| b.label()).collect();
     let mut run_band = |b: usize, scene: &crate::scene::Scene, s: &Settings| {
@@ -104,7 +136,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     if run.result.interrupted {
         // The last band was stopped: its rows say "interrupted", and the
         // exit says so as a grey run's does.
-        return super::run::interrupted_exit(&run.result, None);
+        return super::results::interrupted_exit(&run.result, None);
     }
     let base = outputs.sensors.and_then(Path::parent);
     let dest = outputs.views.images(base.unwrap_or(Path::new("")));

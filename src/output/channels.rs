@@ -4,7 +4,8 @@
 //! (docs/physics.md, "Spectra"; `sensor/response.rs` for the weights).
 //!
 //! The bands are independent runs (each has its own seed), so the
-//! variance of C = Σ_b w_b Q_b is Σ_b w_b² σ_b², exactly. A channel is
+//! variance of C = Σ_b w_b Q_b is Σ_b w_b² σ_b², exactly. Radiosity's
+//! discretisation errors (one mesh for every band) add as Σ_b |w_b| d_b. A channel is
 //! `unconverged` when a band it sums (w_b ≠ 0) is, and says which.
 
 use super::Row;
@@ -28,6 +29,8 @@ pub struct BandRow {
     pub unconverged: Option<&'static str>,
     /// Its verdict.
     pub verdict: Option<Verdict>,
+    /// Radiosity: its discretisation error (`None` for Monte Carlo).
+    pub discretization_error: Option<f64>,
 }
 
 impl BandRow {
@@ -40,6 +43,7 @@ impl BandRow {
             unreachable: r.unreachable,
             unconverged: r.unconverged,
             verdict: r.verdict,
+            discretization_error: r.discretization_error,
         }
     }
 }
@@ -94,12 +98,20 @@ fn combine<'a>(
         .map(|(w, r, _)| r.std_error.map(|s| (w * s) * (w * s)))
         .sum();
     let std_error = variance.map(f64::sqrt).filter(|s| s.is_finite());
-    let unconverged =
-        (unreachable.is_none() && std_error.is_none()).then_some(if parts.len() == 1 {
-            parts[0].1.unconverged.unwrap_or(BAND_WITHOUT_ERROR)
-        } else {
-            BAND_WITHOUT_ERROR
-        });
+    // Radiosity's errors are estimates of |value − exact| from one mesh
+    // shared by every band: they add linearly, a bound, not in quadrature.
+    let discretization_error: Option<f64> = parts
+        .iter()
+        .map(|(w, r, _)| r.discretization_error.map(|d| w.abs() * d))
+        .sum();
+    let unconverged = (unreachable.is_none()
+        && std_error.is_none()
+        && discretization_error.is_none())
+    .then_some(if parts.len() == 1 {
+        parts[0].1.unconverged.unwrap_or(BAND_WITHOUT_ERROR)
+    } else {
+        BAND_WITHOUT_ERROR
+    });
     // The problems of every band summed, labelled by band when there are
     // bands; the diagnostics of the band that holds most of the value.
     let mut labelled: Vec<(Problem, Vec<String>)> = Vec::new();
@@ -159,6 +171,6 @@ fn combine<'a>(
         unconverged,
         verdict,
         bins,
-        discretization_error: None,
+        discretization_error,
     }
 }

@@ -19,7 +19,7 @@ pub use csv::{write_csv, write_run_csv};
 pub use file::{check_writable, same_file, write_atomically, write_atomically_with};
 pub(crate) use json::write_report;
 pub use json::{settings_json, write_json, Measurements};
-pub use table::write_table;
+pub use table::{channel_width, write_table};
 
 use crate::run::trust::{self, Verdict};
 use crate::run::{RunResult, Settings};

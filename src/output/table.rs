@@ -4,6 +4,16 @@ use super::{flag_summary, notes, Row, Sources};
 use crate::run::{RunResult, Settings};
 use std::io::{self, Write};
 
+/// The width of a table's channel column: 0 (no column) when no row has
+/// a channel, else the longest label and at least "channel"; spectral
+/// rows show their channel after the bin.
+pub fn channel_width(rows: &[Row]) -> usize {
+    rows.iter()
+        .filter_map(|r| r.channel.map(str::len))
+        .max()
+        .map_or(0, |n| n.max(7))
+}
+
 /// A table for people.
 pub fn write_table(
     s: &mut dyn Write,
@@ -48,12 +58,7 @@ pub fn write_table(
     // Units longer than the grey ones (W m^-2 sr^-1 nm^-1) widen their
     // column instead of pushing the samples out of line.
     let uw = rows.iter().map(|r| r.unit.len()).max().unwrap_or(0).max(13);
-    // Spectral rows show their channel after the bin.
-    let cw = rows
-        .iter()
-        .filter_map(|r| r.channel.map(str::len))
-        .max()
-        .map_or(0, |n| n.max(7));
+    let cw = channel_width(rows);
     let channel = |c: Option<&str>| {
         if cw == 0 {
             String::new()

@@ -24,6 +24,7 @@ pub mod mesh;
 pub use crate::math::quadrature;
 pub mod report;
 pub mod solve;
+pub mod spectral;
 pub mod system;
 pub mod verify;
 pub mod viewfactors;
@@ -181,6 +182,19 @@ pub fn applies(scene: &Scene, p: &Problem) -> Result<(), Error> {
 
 /// Solve the scene and answer every sensor.
 pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
+    run_sharing(scene, p, o, &mut None)
+}
+
+/// [`run`], with the form factors in `shared`: computed into it when it
+/// is empty, reused when not. Reuse is for a scene of the same geometry
+/// and sensors, whose mesh is the same: another band of a spectral scene
+/// (`spectral.rs`), where only reflectances and lights differ.
+pub fn run_sharing(
+    scene: &Scene,
+    p: &Problem,
+    o: &Options,
+    shared: &mut Option<system::Exchange>,
+) -> Result<Outcome, Error> {
     let t0 = std::time::Instant::now();
     mesh::reflectances(scene, p)?;
     check_sensors(scene, p)?;
@@ -205,8 +219,13 @@ pub fn run(scene: &Scene, p: &Problem, o: &Options) -> Result<Outcome, Error> {
     let mut ctx = formfactor::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
     // Occluded pairs: at most orders 2 and 4 (272 shadow rays per pair).
     ctx.max_order_occluded = 4;
-    let solved = system::solve_mesh(&ctx, scene, &mesh, o.method, o.memory_limit)
+    let exchange = match shared.take() {
+        Some(x) => x,
+        None => system::exchange(&ctx, &mesh, o.memory_limit).map_err(|r| Error::Refused(r.0))?,
+    };
+    let solved = system::solve_with(&ctx, scene, &mesh, &exchange, o.method, o.memory_limit)
         .map_err(|r| Error::Refused(r.0))?;
+    *shared = Some(exchange);
     let t2 = std::time::Instant::now();
     // Gathers are linear in the element count: a tighter target.
     let gctx = formfactor::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);

@@ -82,67 +82,115 @@ struct Report<'a> {
     measurements: Measurements<'a>,
 }
 
+/// What a report says beside its rows.
+pub struct Context<'a> {
+    /// The scene file, as the report names it.
+    pub scene: &'a str,
+    /// The sensor file, as the report names it.
+    pub sensors: &'a str,
+    /// The options of the solve.
+    pub opts: &'a Options,
+    /// The solve the settings describe (band 1's for a spectral scene:
+    /// every band has the same mesh).
+    pub outcome: &'a Outcome,
+    /// Wall time of every solve [s].
+    pub time_s: f64,
+    /// Notes after [`ERROR_NOTE`].
+    pub notes: &'a [String],
+}
+
+impl Context<'_> {
+    fn notes(&self) -> Vec<String> {
+        std::iter::once(ERROR_NOTE.to_string())
+            .chain(self.notes.iter().cloned())
+            .collect()
+    }
+}
+
 /// Write the JSON measurement vector.
-pub fn write_json(
-    w: &mut dyn Write,
-    scene: &str,
-    sensors: &str,
-    opts: &Options,
-    o: &Outcome,
-    rows: &[Row],
-) -> io::Result<()> {
+pub fn write_json(w: &mut dyn Write, c: &Context, rows: &[Row]) -> io::Result<()> {
     let r = Report {
         radsense: env!("CARGO_PKG_VERSION"),
-        scene,
-        sensors,
-        settings: settings_json(opts, o),
-        time_s: o.seconds[3],
-        notes: vec![ERROR_NOTE.to_string()],
+        scene: c.scene,
+        sensors: c.sensors,
+        settings: settings_json(c.opts, c.outcome),
+        time_s: c.time_s,
+        notes: c.notes(),
         measurements: Measurements(&[]),
     };
     crate::output::write_report(w, &r, rows)
 }
 
-/// A table for people.
-pub fn write_table(w: &mut dyn Write, scene: &str, sensors: &str, o: &Outcome) -> io::Result<()> {
+/// A table for people; spectral rows show their channel after the bin.
+pub fn write_table(w: &mut dyn Write, c: &Context, rows: &[Row]) -> io::Result<()> {
+    let o = c.outcome;
     writeln!(
         w,
-        "radsense {}: {scene} + {sensors}  [radiosity, {} elements ({} coarse), {} unknowns, {}, residual {:.1e}]",
+        "radsense {}: {} + {}  [radiosity, {} elements ({} coarse), {} unknowns, {}, residual {:.1e}]",
         env!("CARGO_PKG_VERSION"),
+        c.scene,
+        c.sensors,
         o.elements.0,
         o.elements.1,
         o.unknowns.0,
         o.method,
         o.residual.0
     )?;
-    let wd = o
-        .measurements
+    let wd = rows
         .iter()
-        .map(|m| m.sensor.len())
+        .map(|r| r.sensor.len())
         .max()
         .unwrap_or(6)
         .max(6);
+    let uw = rows.iter().map(|r| r.unit.len()).max().unwrap_or(0).max(13);
+    let cw = crate::output::channel_width(rows);
+    let channel = |name: &str| {
+        if cw == 0 {
+            String::new()
+        } else {
+            format!(" {name:<cw$}")
+        }
+    };
     writeln!(
         w,
-        "{:<wd$} {:>5} {:>14} {:>12} {:>8}  {:<13}",
-        "sensor", "bin", "value", "discr_error", "rel", "unit"
+        "{:<wd$} {:>5}{} {:>14} {:>12} {:>8}  {:<uw$}",
+        "sensor",
+        "bin",
+        channel("channel"),
+        "value",
+        "discr_error",
+        "rel",
+        "unit"
     )?;
-    for m in &o.measurements {
-        let rel = if m.value != 0.0 {
-            format!("{:.2e}", m.discretization_error / m.value.abs())
+    for r in rows {
+        let (v, d) = (
+            r.value.unwrap_or(0.0),
+            r.discretization_error.unwrap_or(0.0),
+        );
+        let rel = if v != 0.0 {
+            format!("{:.2e}", d / v.abs())
         } else {
             "-".into()
         };
         writeln!(
             w,
-            "{:<wd$} {:>5} {:>14.6e} {:>12.3e} {:>8}  {:<13}",
-            m.sensor, m.bin, m.value, m.discretization_error, rel, m.unit
+            "{:<wd$} {:>5}{} {:>14.6e} {:>12.3e} {:>8}  {:<uw$}",
+            r.sensor,
+            r.bin,
+            channel(r.channel.unwrap_or("-")),
+            v,
+            d,
+            rel,
+            r.unit
         )?;
     }
     writeln!(
         w,
         "form factors {:.2} s, solves {:.2} s, gathers {:.2} s, total {:.2} s",
-        o.seconds[0], o.seconds[1], o.seconds[2], o.seconds[3]
+        o.seconds[0], o.seconds[1], o.seconds[2], c.time_s
     )?;
-    writeln!(w, "note: {ERROR_NOTE}")
+    for n in c.notes() {
+        writeln!(w, "note: {n}")?;
+    }
+    Ok(())
 }

@@ -91,15 +91,10 @@ pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
 /// G in f32 [m²].
 pub type FormFactors = (Packed, Vec<[Option<usize>; 2]>, f64, Vec<f32>);
 
-/// Build G = A F over the active sides of `elems`, each pair i < j once
-/// (both directions from reciprocity), see [`FormFactors`].
-pub fn form_factors(
-    ctx: &Ctx,
-    elems: &[Element],
-    active: &[[bool; 2]],
-    memory_limit: u64,
-) -> Result<FormFactors, Refused> {
-    let mut index = Vec::with_capacity(elems.len());
+/// The unknown of every active side, numbered in element and side order,
+/// and how many there are.
+fn unknowns(active: &[[bool; 2]]) -> (Vec<[Option<usize>; 2]>, usize) {
+    let mut index = Vec::with_capacity(active.len());
     let mut n = 0;
     for a in active {
         let mut ix = [None; 2];
@@ -111,6 +106,18 @@ pub fn form_factors(
         }
         index.push(ix);
     }
+    (index, n)
+}
+
+/// Build G = A F over the active sides of `elems`, each pair i < j once
+/// (both directions from reciprocity), see [`FormFactors`].
+pub fn form_factors(
+    ctx: &Ctx,
+    elems: &[Element],
+    active: &[[bool; 2]],
+    memory_limit: u64,
+) -> Result<FormFactors, Refused> {
+    let (index, n) = unknowns(active);
     let bytes = Packed::bytes(n) * 3 / 2;
     if bytes > memory_limit {
         return Err(Refused(format!(
@@ -234,80 +241,37 @@ fn level(
     })
 }
 
-/// Form factors on the fine mesh, aggregation, direct light, both solves.
-pub fn solve_mesh(
-    ctx: &Ctx,
-    scene: &crate::scene::Scene,
-    mesh: &Mesh,
-    method: Method,
-    memory_limit: u64,
-) -> Result<Solved, Refused> {
+/// What light exchange between elements depends on: the geometry, not
+/// the reflectances or the lights. The G = A F of the fine mesh and its
+/// aggregate over the coarse one, computed once and solved with any
+/// reflectances and emission on the same mesh (the bands of a spectral
+/// scene, `radiosity::spectral`).
+pub struct Exchange {
+    active: Vec<[bool; 2]>,
+    g: Packed,
+    index: Vec<[Option<usize>; 2]>,
+    ff_error: f64,
+    errors: Vec<f32>,
+    gc: Packed,
+    cindex: Vec<[Option<usize>; 2]>,
+    /// Seconds spent on the form factors.
+    pub seconds: f64,
+}
+
+/// The form factors of `mesh` (fine and coarse).
+pub fn exchange(ctx: &Ctx, mesh: &Mesh, memory_limit: u64) -> Result<Exchange, Refused> {
     let t0 = std::time::Instant::now();
     let active = active_sides(ctx, &mesh.elems);
     let (g, index, ff_error, errors) = form_factors(ctx, &mesh.elems, &active, memory_limit)?;
-    let (direct, direct_error): (Vec<[f64; 2]>, Vec<f64>) = mesh
-        .elems
-        .par_iter()
-        .map(|e| direct::delta_on(ctx, scene, e))
-        .unzip();
-    let ff_seconds = t0.elapsed().as_secs_f64();
-    let t1 = std::time::Instant::now();
-    let env = direct::environment(scene);
-    let props: Vec<(f64, f64, [f64; 2])> =
-        mesh.elems.iter().map(|e| (e.area, e.rho, e.emit)).collect();
-    let fine = level(&g, &index, &props, &direct, env, method, memory_limit)?;
-    // Quadrature error of each fine side's irradiance: (1/A) Σ_b ε_ab |B_b|.
-    let eg = Packed {
-        n: g.n,
-        data: errors.iter().map(|&e| f64::from(e)).collect(),
-    };
-    let eb = eg.matvec(&fine.solution.b.iter().map(|b| b.abs()).collect::<Vec<_>>());
-    drop(eg);
-    let h_error: Vec<[f64; 2]> = index
-        .iter()
-        .zip(&mesh.elems)
-        .map(|(ix, e)| {
-            let mut out = [0.0; 2];
-            for s in 0..2 {
-                if let Some(k) = ix[s] {
-                    out[s] = eb[k] / e.area;
-                }
-            }
-            out
-        })
-        .collect();
-
-    // Coarse: a side is active if any quarter's is; G and direct light
-    // aggregate exactly (area-weighted for the direct irradiance).
+    // Coarse: a side is active if any quarter's is; G aggregates exactly.
     let nc = mesh.coarse_count;
     let mut cactive = vec![[false; 2]; nc];
-    let mut cprops = vec![(0.0, 0.0, [0.0; 2]); nc];
-    let mut cdirect = vec![[0.0; 2]; nc];
     for (i, e) in mesh.elems.iter().enumerate() {
-        let c = e.coarse as usize;
         for s in 0..2 {
-            cactive[c][s] |= active[i][s];
-            cdirect[c][s] += e.area * direct[i][s];
-        }
-        cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit);
-    }
-    for c in 0..nc {
-        for d in cdirect[c].iter_mut() {
-            *d /= cprops[c].0;
+            cactive[e.coarse as usize][s] |= active[i][s];
         }
     }
-    let mut cindex = Vec::with_capacity(nc);
-    let mut m = 0;
-    for a in &cactive {
-        let mut ix = [None; 2];
-        for s in 0..2 {
-            if a[s] {
-                ix[s] = Some(m);
-                m += 1;
-            }
-        }
-        cindex.push(ix);
-    }
+    let (cindex, m) = unknowns(&cactive);
     let mut gc = Packed::zeros(m);
     for (i, ei) in mesh.elems.iter().enumerate() {
         for si in 0..2 {
@@ -336,7 +300,89 @@ pub fn solve_mesh(
             }
         }
     }
-    let coarse = level(&gc, &cindex, &cprops, &cdirect, env, method, memory_limit)?;
+    Ok(Exchange {
+        active,
+        g,
+        index,
+        ff_error,
+        errors,
+        gc,
+        cindex,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Direct light and both solves of `mesh` (its reflectances and
+/// emission, `scene`'s lights) with the form factors `x` of its geometry.
+pub fn solve_with(
+    ctx: &Ctx,
+    scene: &crate::scene::Scene,
+    mesh: &Mesh,
+    x: &Exchange,
+    method: Method,
+    memory_limit: u64,
+) -> Result<Solved, Refused> {
+    let t0 = std::time::Instant::now();
+    let Exchange {
+        active,
+        g,
+        index,
+        ff_error,
+        errors,
+        gc,
+        cindex,
+        ..
+    } = x;
+    let (ff_error, index, cindex) = (*ff_error, &index[..], &cindex[..]);
+    let (direct, direct_error): (Vec<[f64; 2]>, Vec<f64>) = mesh
+        .elems
+        .par_iter()
+        .map(|e| direct::delta_on(ctx, scene, e))
+        .unzip();
+    let ff_seconds = x.seconds + t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let env = direct::environment(scene);
+    let props: Vec<(f64, f64, [f64; 2])> =
+        mesh.elems.iter().map(|e| (e.area, e.rho, e.emit)).collect();
+    let fine = level(g, index, &props, &direct, env, method, memory_limit)?;
+    // Quadrature error of each fine side's irradiance: (1/A) Σ_b ε_ab |B_b|.
+    let eg = Packed {
+        n: g.n,
+        data: errors.iter().map(|&e| f64::from(e)).collect(),
+    };
+    let eb = eg.matvec(&fine.solution.b.iter().map(|b| b.abs()).collect::<Vec<_>>());
+    drop(eg);
+    let h_error: Vec<[f64; 2]> = index
+        .iter()
+        .zip(&mesh.elems)
+        .map(|(ix, e)| {
+            let mut out = [0.0; 2];
+            for s in 0..2 {
+                if let Some(k) = ix[s] {
+                    out[s] = eb[k] / e.area;
+                }
+            }
+            out
+        })
+        .collect();
+    // Coarse: direct light aggregates exactly (area-weighted).
+    let nc = mesh.coarse_count;
+    let mut cprops = vec![(0.0, 0.0, [0.0; 2]); nc];
+    let mut cdirect = vec![[0.0; 2]; nc];
+    for (i, e) in mesh.elems.iter().enumerate() {
+        let c = e.coarse as usize;
+        for s in 0..2 {
+            debug_assert!(active[i][s] || index[i][s].is_none());
+            cdirect[c][s] += e.area * direct[i][s];
+        }
+        cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit);
+    }
+    for c in 0..nc {
+        for d in cdirect[c].iter_mut() {
+            *d /= cprops[c].0;
+        }
+    }
+    let coarse = level(gc, cindex, &cprops, &cdirect, env, method, memory_limit)?;
     Ok(Solved {
         fine,
         coarse,

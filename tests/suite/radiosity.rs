@@ -357,3 +357,34 @@ fn bdpt_agrees_with_radiosity_on_the_cornell_room() {
     // The agreement is not vacuous: the errors are small.
     assert!(df < 0.05, "{df}");
 }
+
+/// The bands of a spectral scene share the form factors of band 0
+/// (`radiosity::spectral`): every band's values and errors are those of
+/// solving that band alone, bit for bit.
+#[test]
+fn spectral_bands_sharing_form_factors_equal_their_own_solves() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let st = std::fs::read_to_string(root.join("scenes/spectral_room.json")).expect("scene");
+    let nt = std::fs::read_to_string(root.join("sensors/spectral_room.json")).expect("sensors");
+    let load = |b: usize| radsense::scene::load::load_texts_band(&st, "s.json", &nt, "n.json", b);
+    let first = load(0).expect("band 0");
+    let o = Options {
+        max_element: Some(0.5),
+        ..Options::default()
+    };
+    let shared = radiosity::spectral::run_bands(&first, &load, &P, &o).expect("bands");
+    assert_eq!(shared.outcomes.len(), 8);
+    for (b, got) in shared.outcomes.iter().enumerate() {
+        let alone = radiosity::run(&load(b).expect("band"), &P, &o).expect("solve");
+        let bits = |o: &Outcome| -> Vec<(u64, u64)> {
+            o.measurements
+                .iter()
+                .map(|m| (m.value.to_bits(), m.discretization_error.to_bits()))
+                .collect()
+        };
+        assert_eq!(bits(got), bits(&alone), "band {b}");
+    }
+    // The bands differ (the test compares something).
+    let v = |b: usize| shared.outcomes[b].measurements[0].value;
+    assert!((v(0) - v(7)).abs() > 1e-3 * v(7).abs(), "{} {}", v(0), v(7));
+}

@@ -309,3 +309,73 @@ fn auto_names_radiosity_where_it_applies() {
         "sensors/analytic/slab.json"
     )));
 }
+
+/// A spectral scene under `--estimator radiosity`: one solve per band on
+/// shared form factors, the channels of every response, each within 2d
+/// (+ 1e-9 relative) of the exact value of exact.json's spectral furnace
+/// (two bands and a luminance), with `channel`, `discretization_error`
+/// and status `ok` on every row and the bands' note; CSV carries both
+/// columns.
+#[test]
+fn spectral_radiosity_gives_every_channel() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases = radsense::validate::load_cases(root).expect("cases");
+    let case = cases
+        .iter()
+        .find(|c| c.name == "spectral_furnace")
+        .expect("spectral_furnace");
+    // The spectral furnace by radiosity, written to `name`.
+    let solve = |name: &str| {
+        let out = tmp(name);
+        let o = radsense(&[
+            "run",
+            "scenes/analytic/spectral_furnace.json",
+            "--sensors",
+            "sensors/analytic/spectral_furnace.json",
+            "--estimator",
+            "radiosity",
+            "-q",
+            "-o",
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(&out).expect("out")
+    };
+    let v: serde_json::Value = serde_json::from_str(&solve("spectral.json")).expect("json");
+    let rows = v["measurements"].as_array().expect("rows");
+    assert!(rows
+        .iter()
+        .all(|m| m["status"] == "ok" && m["std_error"].is_null()));
+    for e in &case.exact {
+        let m = rows
+            .iter()
+            .find(|m| {
+                m["sensor"] == e.sensor.as_str()
+                    && m["bin"] == e.bin
+                    && m["channel"].as_str() == e.channel.as_deref()
+            })
+            .unwrap_or_else(|| panic!("no row for {} {:?}", e.sensor, e.channel));
+        let (value, d) = (
+            m["value"].as_f64().expect("value"),
+            m["discretization_error"].as_f64().expect("d"),
+        );
+        assert!(
+            (value - e.value).abs() <= 2.0 * d + 1e-9 * e.value.abs(),
+            "{} {:?}: {value} vs {} (d {d})",
+            e.sensor,
+            e.channel,
+            e.value
+        );
+        assert_eq!(m["unit"], e.unit.as_str());
+    }
+    let notes = v["notes"].as_array().expect("notes");
+    assert!(notes.iter().any(|n| n
+        .as_str()
+        .is_some_and(|n| n.starts_with("spectral scene: 2 bands"))));
+    let csv = solve("spectral.csv");
+    assert_eq!(
+        csv.lines().next(),
+        Some("sensor,bin,channel,value,std_error,unit,samples,status,reason,discretization_error")
+    );
+    assert_eq!(csv.lines().count(), rows.len() + 1);
+}

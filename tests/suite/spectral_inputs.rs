@@ -326,7 +326,6 @@ fn options_a_spectral_run_cannot_take_are_refused() {
     let d = dir.to_str().expect("utf8");
     for (extra, named) in [
         (vec!["--estimator", "auto"], "--estimator auto"),
-        (vec!["--estimator", "radiosity"], "--estimator radiosity"),
         (vec!["--plot", d], "--plot"),
         (vec!["--preview", "p.png"], "--preview"),
     ] {
