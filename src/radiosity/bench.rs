@@ -7,7 +7,7 @@
 //! and the form-factor time of the Cornell room (spheres: shadow rays) at
 //! about 1 000 elements. Figures: docs/performance.md, "Radiosity".
 
-use super::formfactor::Ctx;
+use super::context::Ctx;
 use super::solve::{solve, Method, Packed};
 use super::system::{active_sides, form_factors};
 use super::{mesh, Problem};

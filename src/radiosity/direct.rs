@@ -5,9 +5,9 @@
 //! exact to the accuracy of the view factors; Cohen & Wallace §2.5 for the
 //! closure relation).
 
-use super::element::{Geom, QPoint};
+use super::context::{strictly_inside, Ctx};
+use super::element::QPoint;
 use super::exact;
-use super::formfactor::Ctx;
 use super::mesh::Element;
 use super::quadrature::rule;
 use crate::light::Light;
@@ -74,7 +74,18 @@ pub fn delta_at(ctx: &Ctx, light: &Light, p: DVec3, n: DVec3, prim: Option<u32>)
             let d = pos - p;
             let r2 = d.length_squared();
             let c = n.dot(d) / r2.sqrt();
-            if r2 == 0.0 || c == 0.0 || intensity == 0.0 || !g.visible(p, prim, pos, None) {
+            // A sphere's inside (c < 0) is lit only from within its ball,
+            // its outside only from without: the shadow ray skips the
+            // sphere itself.
+            let wrong_side = ctx
+                .sphere_of(prim)
+                .is_some_and(|(cs, rs)| (c < 0.0) != strictly_inside(pos, cs, rs));
+            if r2 == 0.0
+                || c == 0.0
+                || intensity == 0.0
+                || wrong_side
+                || !g.visible(p, prim, pos, None)
+            {
                 return out;
             }
             out[usize::from(c < 0.0)] = intensity * c.abs() / r2;
@@ -82,7 +93,9 @@ pub fn delta_at(ctx: &Ctx, light: &Light, p: DVec3, n: DVec3, prim: Option<u32>)
         Light::Directional(l) => {
             let w = l.toward_light();
             let c = n.dot(w);
-            if c != 0.0 && g.escapes(p, prim, w) {
+            // Never a sphere's inside (c < 0 there is the far side).
+            let inside = c < 0.0 && ctx.sphere_of(prim).is_some();
+            if c != 0.0 && !inside && g.escapes(p, prim, w) {
                 out[usize::from(c < 0.0)] = l.irradiance * c.abs();
             }
         }
@@ -95,7 +108,6 @@ pub fn delta_at(ctx: &Ctx, light: &Light, p: DVec3, n: DVec3, prim: Option<u32>)
 pub fn delta_on(ctx: &Ctx, scene: &Scene, e: &Element) -> Sided {
     let mut total = [0.0; 2];
     let mut err = 0.0;
-    let sphere = matches!(e.geom, Geom::SphereCell { .. });
     for light in &scene.lights.lights {
         // Closed forms, when nothing can cast a shadow: a point light on a
         // polygon gives I Ω / A (Ω its solid angle); a directional light
@@ -136,7 +148,6 @@ pub fn delta_on(ctx: &Ctx, scene: &Scene, e: &Element) -> Sided {
             Some(v) => (v, 0.0),
             None => mean_over(ctx, e, &|q: &QPoint| delta_at(ctx, light, q.p, q.n, e.prim)),
         };
-        let v = if sphere { [v[0], 0.0] } else { v };
         total[0] += v[0];
         total[1] += v[1];
         err += er;

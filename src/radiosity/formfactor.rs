@@ -7,163 +7,30 @@
 //!
 //! F_ij = (1/A_i) ∫_i ∫_j cos θ_i cos θ_j V / (π r²) dA_j dA_i
 //! (Cohen & Wallace eq. 2.2). Sides: 0 is the front (the side the normal
-//! points to), 1 the back; spheres have only their outside (side 0).
+//! points to), 1 the back; a sphere's front is its outside, its back its
+//! inside, which is seen only from within its ball (the shadow rays skip
+//! the primitives at both ends, so the sphere itself would not block a
+//! view of its inside from outside: the ball test does).
 
+use super::context::Ctx;
+use super::context::{box_meets_ball, strictly_inside};
 use super::element::{Geom, QPoint};
 use super::exact;
 use super::mesh::Element;
 use super::quadrature::rule;
-use crate::geometry::Geometry;
 use glam::DVec3;
 use std::f64::consts::PI;
 
 /// A per-side pair of values: index = side of the *target* element.
 pub type Sides = [f64; 2];
 
-/// A primitive that might block, as the hull test needs it.
-#[derive(Clone, Copy, Debug)]
-struct Occ {
-    prim: u32,
-    lo: DVec3,
-    hi: DVec3,
-    plane: Option<(DVec3, DVec3)>,
-    sphere: Option<(DVec3, f64)>,
-}
-
-/// Above this many primitives every pair is treated as possibly occluded
-/// (the per-pair hull test is linear in the primitive count).
-pub const MAX_HULL_TEST_PRIMS: usize = 512;
-
-/// What the integrals need of the scene, and the accuracy asked of them.
-pub struct Ctx<'a> {
-    /// The scene's primitives and BVH (visibility).
-    pub geometry: &'a Geometry,
-    occ: Vec<Occ>,
-    all_occluded: bool,
-    tol: f64,
-    /// Target: |error| ≤ `target_rel`·|F| + `target_abs` per entry.
-    pub target_rel: f64,
-    /// Absolute floor of the target (dimensionless).
-    pub target_abs: f64,
-    /// Highest Gauss order per dimension.
-    pub max_order: usize,
-    /// Highest order when something may block (the integrand is then
-    /// discontinuous and Gauss rules converge slowly: each order costs
-    /// q⁴ shadow rays).
-    pub max_order_occluded: usize,
-}
-
-impl<'a> Ctx<'a> {
-    /// A context for `geometry` with the given target and highest order.
-    pub fn new(geometry: &'a Geometry, target_rel: f64, target_abs: f64, max_order: usize) -> Self {
-        let (lo, hi) = geometry.bounds();
-        let tol = 1e-9 * (hi - lo).length().max(f64::MIN_POSITIVE);
-        let prims = geometry.prims();
-        let occ = prims
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let (lo, hi) = p.shape.bounds();
-                let plane = p
-                    .shape
-                    .is_planar()
-                    .then(|| (p.shape.sample_position([0.5, 0.5]), p.shape.normal_at(lo)));
-                let sphere = match p.shape {
-                    crate::geometry::Shape::Sphere { center, radius } => Some((center, radius)),
-                    _ => None,
-                };
-                Occ {
-                    prim: k as u32,
-                    lo,
-                    hi,
-                    plane,
-                    sphere,
-                }
-            })
-            .collect();
-        Ctx {
-            geometry,
-            occ,
-            all_occluded: prims.len() > MAX_HULL_TEST_PRIMS,
-            tol,
-            target_rel,
-            target_abs,
-            max_order,
-            max_order_occluded: max_order.min(8),
-        }
-    }
-
-    /// Conservative: false only if no primitive other than `ex` can meet
-    /// the convex hull of `pts` (its box misses the hull's box, or the hull
-    /// lies on one side of its plane).
-    pub fn may_block(&self, pts: &[DVec3], ex: [Option<u32>; 2]) -> bool {
-        if self.all_occluded {
-            return true;
-        }
-        let lo = pts
-            .iter()
-            .fold(DVec3::splat(f64::INFINITY), |a, b| a.min(*b));
-        let hi = pts
-            .iter()
-            .fold(DVec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
-        let t = self.tol;
-        self.occ.iter().any(|o| {
-            if ex.contains(&Some(o.prim)) {
-                return false;
-            }
-            if (o.lo - hi).max_element() > t || (lo - o.hi).max_element() > t {
-                return false;
-            }
-            match o.plane {
-                Some((c, n)) => {
-                    let (mut above, mut below) = (false, false);
-                    for p in pts {
-                        let d = n.dot(*p - c);
-                        above |= d > t;
-                        below |= d < -t;
-                    }
-                    above && below
-                }
-                None => match o.sphere {
-                    // Separating axes: the hull's two end normals and the
-                    // line between its first and last points.
-                    Some((c, r)) => {
-                        let axes = [
-                            (pts[1] - pts[0]).cross(pts[2] - pts[0]),
-                            (pts[pts.len() - 1] - pts[0]),
-                            (pts[pts.len() - 2] - pts[pts.len() - 1])
-                                .cross(pts[pts.len() - 3] - pts[pts.len() - 1]),
-                        ];
-                        !axes.iter().any(|a| {
-                            let l = a.length();
-                            if l.is_nan() || l <= 0.0 {
-                                return false;
-                            }
-                            let a = *a / l;
-                            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                            for p in pts {
-                                let d = a.dot(*p);
-                                lo = lo.min(d);
-                                hi = hi.max(d);
-                            }
-                            let d = a.dot(c);
-                            d - r > hi + t || d + r < lo - t
-                        })
-                    }
-                    None => true,
-                },
-            }
-        })
-    }
-
-    /// The diagonal of the scene's bounds [m].
-    pub fn geometry_diagonal(&self) -> f64 {
-        self.tol * 1e9
-    }
-
-    fn visible(&self, x: DVec3, from: Option<u32>, y: DVec3, to: Option<u32>) -> bool {
-        self.geometry.visible(x, from, y, to)
-    }
+/// A_i F_ij between two cells of one sphere's inside, nothing blocking:
+/// from any point of the inside, cos θ_x = cos θ_y = r / 2R, so the
+/// kernel cos θ_x cos θ_y / (π r²) is 1 / (4π R²) whatever the distance,
+/// and A_i F_ij = A_i A_j / (4π R²) (the self pair included; Siegel &
+/// Howell, the sphere's inside exchanges with itself uniformly).
+fn inside_pair(ai: f64, aj: f64, r: f64) -> f64 {
+    ai * aj / (4.0 * PI * r * r)
 }
 
 /// The target side of element `j` seen along `d` (from the viewer to the
@@ -211,36 +78,65 @@ fn point_gauss_at(
     occluded: bool,
     pts: &[(QPoint, f64)],
 ) -> Sides {
-    let sphere = matches!(j.geom, Geom::SphereCell { .. });
+    let target_ball = match j.geom {
+        Geom::SphereCell { center, radius, .. } => Some((center, radius)),
+        _ => None,
+    };
+    // A viewer on a sphere's inside (its normal pointing inward) sees only
+    // points on that sphere or within its ball.
+    let viewer_ball = match (n, ctx.sphere_of(from)) {
+        (Some(n), Some((c, r))) if n.dot(x - c) < 0.0 => Some((c, r)),
+        _ => None,
+    };
     let mut out = [0.0; 2];
-    {
-        for (QPoint { p, n: nj, .. }, wj) in pts {
-            let (p, nj) = (*p, *nj);
-            let d = p - x;
-            let r2 = d.length_squared();
-            if r2 == 0.0 {
-                continue;
+    if let (Some((_, r)), Some(_)) = (target_ball, n) {
+        if from.is_some() && from == j.prim {
+            // Both on one sphere: the outside sees none of its own points,
+            // the inside all of them with the constant kernel of
+            // [`inside_pair`] (coincident nodes of the self pair included).
+            if viewer_ball.is_none() {
+                return out;
             }
-            let r = r2.sqrt();
-            let cx = match n {
-                Some(n) => n.dot(d) / r,
-                None => 1.0,
-            };
-            let cy = nj.dot(d) / r;
-            let side = side_seen(nj, d);
-            if cx <= 0.0 || cy == 0.0 || (sphere && side == 1) {
-                continue;
+            let k = 1.0 / (4.0 * PI * r * r);
+            for (QPoint { p, .. }, wj) in pts {
+                if occluded && *p != x && !ctx.visible(x, from, *p, j.prim) {
+                    continue;
+                }
+                out[1] += wj * k;
             }
-            if occluded && !ctx.visible(x, from, p, j.prim) {
-                continue;
-            }
-            let k = if n.is_some() {
-                cx * cy.abs() / (PI * r2)
-            } else {
-                cy.abs() / r2
-            };
-            out[side] += wj * k;
+            return out;
         }
+    }
+    let sees_inside = target_ball.is_some_and(|(c, r)| strictly_inside(x, c, r));
+    for (QPoint { p, n: nj, .. }, wj) in pts {
+        let (p, nj) = (*p, *nj);
+        let d = p - x;
+        let r2 = d.length_squared();
+        if r2 == 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let cx = match n {
+            Some(n) => n.dot(d) / r,
+            None => 1.0,
+        };
+        let cy = nj.dot(d) / r;
+        let side = side_seen(nj, d);
+        if cx <= 0.0 || cy == 0.0 || (target_ball.is_some() && side == 1 && !sees_inside) {
+            continue;
+        }
+        if viewer_ball.is_some_and(|(c, rb)| !strictly_inside(p, c, rb)) {
+            continue;
+        }
+        if occluded && !ctx.visible(x, from, p, j.prim) {
+            continue;
+        }
+        let k = if n.is_some() {
+            cx * cy.abs() / (PI * r2)
+        } else {
+            cy.abs() / r2
+        };
+        out[side] += wj * k;
     }
     out
 }
@@ -512,25 +408,33 @@ fn pair_gauss(
 ) -> [Sides; 2] {
     let inner = nodes_of(&j.geom, q);
     let polygon = j.geom.polygon().is_some() || j.geom.whole_disk().is_some();
+    // The inside of a sphere cell i sees only what lies within its ball.
+    let mut sides = sides;
+    let mut ball = None;
+    if let Geom::SphereCell { center, radius, .. } = i.geom {
+        let (lo, hi) = j.geom.bounds();
+        if i.prim != j.prim && !box_meets_ball(lo, hi, center, radius) {
+            sides[1] = false;
+        }
+        ball = Some((center, radius));
+    }
     let mut out = [[0.0; 2]; 2];
     for (QPoint { p, n, .. }, wi) in nodes_of(&i.geom, q) {
-        {
-            for (side, on) in sides.iter().enumerate() {
-                if !on {
-                    continue;
-                }
-                let ns = if side == 0 { n } else { -n };
-                let exact = if occluded || !polygon {
-                    None
-                } else {
-                    point_exact(p, Some(ns), j)
-                };
-                let v = exact.unwrap_or_else(|| {
-                    point_gauss_at(ctx, p, Some(ns), i.prim, j, occluded, &inner)
-                });
-                out[side][0] += wi * v[0];
-                out[side][1] += wi * v[1];
+        for (side, on) in sides.iter().enumerate() {
+            if !on {
+                continue;
             }
+            let ns = if side == 0 { n } else { -n };
+            // The closed forms know nothing of the ball: not from inside.
+            let exact = if occluded || !polygon || (side == 1 && ball.is_some()) {
+                None
+            } else {
+                point_exact(p, Some(ns), j)
+            };
+            let v = exact
+                .unwrap_or_else(|| point_gauss_at(ctx, p, Some(ns), i.prim, j, occluded, &inner));
+            out[side][0] += wi * v[0];
+            out[side][1] += wi * v[1];
         }
     }
     out
@@ -538,18 +442,22 @@ fn pair_gauss(
 
 /// A_i F_ij per (side of i, side of j) [m²], with the largest error
 /// estimate over the entries [m²]. `sides` says which sides of i are
-/// wanted (a sphere has only side 0).
+/// wanted. `j` may be `i` itself (a sphere cell's inside sees itself).
 pub fn element_pair(ctx: &Ctx, i: &Element, j: &Element, sides: [bool; 2]) -> ([Sides; 2], f64) {
-    let sides = if matches!(i.geom, Geom::SphereCell { .. }) {
-        [sides[0], false]
-    } else {
-        sides
-    };
     let mut hull = i.geom.hull();
     hull.extend(j.geom.hull());
     let occluded = ctx.may_block(&hull, [i.prim, j.prim]);
+    if let (Geom::SphereCell { radius, .. }, Geom::SphereCell { .. }) = (i.geom, j.geom) {
+        if !occluded && i.prim.is_some() && i.prim == j.prim {
+            let mut out = [[0.0; 2]; 2];
+            if sides[1] {
+                out[1][1] = inside_pair(i.area, j.area, radius);
+            }
+            return (out, 1e-14 * out[1][1]);
+        }
+    }
     if !occluded {
-        if let Some(((si, sj), v, err)) = pair_exact(&i.geom, &j.geom, ctx.tol) {
+        if let Some(((si, sj), v, err)) = pair_exact(&i.geom, &j.geom, ctx.tol()) {
             if err <= ctx.target_rel * v.abs() + ctx.target_abs * i.area {
                 let mut out = [[0.0; 2]; 2];
                 if sides[si] {

@@ -5,9 +5,10 @@
 //! and cameras by rays through Gauss rules over their own importance
 //! (radiance B/π of the element hit, flat per element).
 
+use super::context::Ctx;
 use super::direct::{delta_at, delta_on, environment};
 use super::element::Geom;
-use super::formfactor::{element_pair, point_to_element, Ctx};
+use super::formfactor::{element_pair, point_to_element};
 use super::mesh::{Element, Mesh};
 use super::quadrature::rule;
 use super::system::Solved;
@@ -46,26 +47,30 @@ pub struct Gather<'a> {
 }
 
 impl Gather<'_> {
-    fn b(&self, e: usize, side: usize) -> (f64, f64) {
+    /// Radiosity of an element side: fine, coarse, and the fine one's
+    /// quadrature error [W m⁻²].
+    fn b(&self, e: usize, side: usize) -> (f64, f64, f64) {
         let c = self.mesh.elems[e].coarse as usize;
-        (self.solved.fine.b[e][side], self.solved.coarse.b[c][side])
+        (
+            self.solved.fine.b[e][side],
+            self.solved.coarse.b[c][side],
+            self.solved.b_error[e][side],
+        )
     }
 
-    /// Incident radiance along a ray (fine, coarse) [W m⁻² sr⁻¹].
-    pub fn radiance(&self, origin: DVec3, from: Option<u32>, w: DVec3) -> (f64, f64) {
+    /// Incident radiance along a ray: fine, coarse, and the fine one's
+    /// quadrature error [W m⁻² sr⁻¹].
+    pub fn radiance(&self, origin: DVec3, from: Option<u32>, w: DVec3) -> (f64, f64, f64) {
         let env = environment(self.scene);
         let Some(hit) = self.ctx.geometry.intersect(&Ray::new(origin, w), from) else {
-            return (env, env);
+            return (env, env, 0.0);
         };
         let side = usize::from(hit.n.dot(w) > 0.0);
         let Some(e) = self.mesh.element_at(hit.prim, hit.p) else {
-            return (0.0, 0.0);
+            return (0.0, 0.0, 0.0);
         };
-        if side == 1 && matches!(self.mesh.elems[e as usize].geom, Geom::SphereCell { .. }) {
-            return (0.0, 0.0);
-        }
-        let (f, c) = self.b(e as usize, side);
-        (f / PI, c / PI)
+        let (f, c, d) = self.b(e as usize, side);
+        (f / PI, c / PI, d / PI)
     }
 
     /// Answer every bin of a group.
@@ -158,10 +163,10 @@ impl Gather<'_> {
                     let (v, err) = element_pair(self.ctx, &cell, el, sides);
                     for (s, row) in v.iter().enumerate() {
                         for (sj, val) in row.iter().enumerate() {
-                            let (bf, bc) = self.b(k, sj);
+                            let (bf, bc, db) = self.b(k, sj);
                             a.fine += val * bf;
                             a.coarse += val * bc;
-                            a.quadrature += err * bf.abs().max(bc.abs());
+                            a.quadrature += err * bf.abs().max(bc.abs()) + val.abs() * db;
                             closure[s] += val;
                         }
                     }
@@ -203,12 +208,12 @@ impl Gather<'_> {
                 if *val == 0.0 {
                     continue;
                 }
-                let (bf, bc) = self.b(j, s);
+                let (bf, bc, db) = self.b(j, s);
                 // Irradiance Σ F B; fluence Σ Ω B/π.
                 let k = if n.is_some() { 1.0 } else { 1.0 / PI };
                 a.fine += k * val * bf;
                 a.coarse += k * val * bc;
-                a.quadrature += k * err * bf.abs().max(bc.abs());
+                a.quadrature += k * (err * bf.abs().max(bc.abs()) + val.abs() * db);
                 seen += val;
             }
         }
@@ -232,22 +237,23 @@ impl Gather<'_> {
     fn meter(&self, m: &Meter) -> Answer {
         let x = m.position;
         if m.is_delta() {
-            let (f, c) = self.radiance(x, None, m.direction);
+            let (f, c, d) = self.radiance(x, None, m.direction);
             return Answer {
                 fine: f,
                 coarse: c,
-                quadrature: 0.0,
+                quadrature: d,
             };
         }
         let at = |q: usize| {
             let (nodes, w) = rule(q);
-            let mut s = (0.0, 0.0);
+            let mut s = (0.0, 0.0, 0.0);
             for (a, wa) in nodes.iter().zip(w) {
                 for (b, wb) in nodes.iter().zip(w) {
                     let d = warp::uniform_cone(m.direction, m.half_angle, [*a, *b]);
-                    let (f, c) = self.radiance(x, None, d);
+                    let (f, c, e) = self.radiance(x, None, d);
                     s.0 += wa * wb * f;
                     s.1 += wa * wb * c;
+                    s.2 += wa * wb * e;
                 }
             }
             s
@@ -260,7 +266,7 @@ impl Gather<'_> {
         Answer {
             fine: hi.0 + direct,
             coarse: hi.1 + direct,
-            quadrature: (hi.0 - lo.0).abs(),
+            quadrature: (hi.0 - lo.0).abs() + hi.2,
         }
     }
 
@@ -280,7 +286,7 @@ impl Gather<'_> {
                 }
                 _ => vec![([0.5, 0.5], 1.0)],
             };
-            let mut s = (0.0, 0.0);
+            let mut s = (0.0, 0.0, 0.0);
             for (ul, wl) in &lens {
                 let pt = g.sample_in_bin(bin, *ul, 0.5);
                 for (a, wa) in nodes.iter().zip(w) {
@@ -293,9 +299,10 @@ impl Gather<'_> {
                         }
                         let k = d.value * crate::endpoint::abs_cos(pt.n, d.w)
                             / (pt.pdf * d.pdf * n_bins);
-                        let (f, c) = self.radiance(pt.p, pt.prim, d.w);
+                        let (f, c, e) = self.radiance(pt.p, pt.prim, d.w);
                         s.0 += wl * wa * wb * k * f;
                         s.1 += wl * wa * wb * k * c;
+                        s.2 += wl * wa * wb * k.abs() * e;
                     }
                 }
             }
@@ -305,7 +312,7 @@ impl Gather<'_> {
         Answer {
             fine: hi.0,
             coarse: hi.1,
-            quadrature: (hi.0 - lo.0).abs(),
+            quadrature: (hi.0 - lo.0).abs() + hi.2,
         }
     }
 }

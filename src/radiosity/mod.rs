@@ -7,7 +7,8 @@
 //!   contour formula; polygon solid angles).
 //! - Gauss–Legendre rules: `crate::math::quadrature` (shared with the spectra).
 //! - `element.rs`, `mesh.rs`: elements and the mesh with its halving.
-//! - `formfactor.rs`: view factors with visibility and error estimates.
+//! - `context.rs`: what the integrals need of the scene (occlusion, balls);
+//!   `formfactor.rs`: view factors with visibility and error estimates.
 //! - `direct.rs`: direct light from point, spot, goniometric, directional lights and
 //!   the environment.
 //! - `solve.rs`: nalgebra LU, CG; `system.rs`: assembling both levels.
@@ -15,6 +16,7 @@
 //!   `viewfactors` command's matrix; `report.rs`: outputs.
 
 pub mod bench;
+pub mod context;
 pub mod direct;
 pub mod element;
 pub mod exact;
@@ -29,9 +31,7 @@ pub mod system;
 pub mod verify;
 pub mod viewfactors;
 
-use crate::geometry::Shape;
 use crate::scene::{InputError, Scene};
-use crate::sensor::SensorKind;
 pub use solve::Method;
 
 /// The files a problem came from, for messages.
@@ -109,38 +109,6 @@ pub struct Outcome {
     pub matrix_bytes: u64,
 }
 
-/// Which sensors the solver cannot answer: points inside spheres (their
-/// inside is not modelled) and two-sided patches on spheres.
-fn check_sensors(scene: &Scene, p: &Problem) -> Result<(), InputError> {
-    let inside = |x: glam::DVec3| {
-        scene.geometry.prims().iter().any(|pr| match pr.shape {
-            Shape::Sphere { center, radius } => (x - center).length() < radius,
-            _ => false,
-        })
-    };
-    for (k, g) in scene.sensors.iter().enumerate() {
-        let bad = match &g.kind {
-            SensorKind::Probe(pr) => pr.positions.iter().any(|x| inside(*x)),
-            SensorKind::Meter(m) => inside(m.position),
-            SensorKind::Camera(c) => inside(c.position),
-            SensorKind::Patches(pt) => {
-                pt.two_sided && pt.prims.iter().any(|s| matches!(s, Shape::Sphere { .. }))
-            }
-        };
-        if bad {
-            return Err(InputError {
-                file: p.sensors_file.into(),
-                field: format!("sensors[{k}]"),
-                message: format!(
-                    "sensor \"{}\" looks at the inside of a sphere, which --estimator radiosity does not model (use --estimator bdpt)",
-                    g.name
-                ),
-            });
-        }
-    }
-    Ok(())
-}
-
 /// Failure of a radiosity run: bad input (exit 2) or a refusal (too
 /// large; also exit 2, the options can fix it).
 #[derive(Debug)]
@@ -172,11 +140,10 @@ pub fn default_max_element(scene: &Scene) -> f64 {
 }
 
 /// Whether `--estimator radiosity` can solve the scene: every surface
-/// diffuse and every sensor answerable (the checks [`run`] makes before
-/// meshing).
+/// diffuse and uniform (the check [`run`] makes before meshing; every
+/// sensor type is answerable, inside spheres too).
 pub fn applies(scene: &Scene, p: &Problem) -> Result<(), Error> {
     mesh::reflectances(scene, p)?;
-    check_sensors(scene, p)?;
     Ok(())
 }
 
@@ -197,7 +164,6 @@ pub fn run_sharing(
 ) -> Result<Outcome, Error> {
     let t0 = std::time::Instant::now();
     mesh::reflectances(scene, p)?;
-    check_sensors(scene, p)?;
     let max_element = o.max_element.unwrap_or_else(|| default_max_element(scene));
     if !(max_element.is_finite() && max_element > 0.0) {
         return Err(Error::Input(InputError {
@@ -216,7 +182,7 @@ pub fn run_sharing(
         )));
     }
     let mesh = mesh::build(scene, p, max_element)?;
-    let mut ctx = formfactor::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
+    let mut ctx = context::Ctx::new(&scene.geometry, o.target_rel, 1e-9, 8);
     // Occluded pairs: at most orders 2 and 4 (272 shadow rays per pair).
     ctx.max_order_occluded = 4;
     let exchange = match shared.take() {
@@ -228,7 +194,7 @@ pub fn run_sharing(
     *shared = Some(exchange);
     let t2 = std::time::Instant::now();
     // Gathers are linear in the element count: a tighter target.
-    let gctx = formfactor::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);
+    let gctx = context::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);
     let g = gather::Gather {
         ctx: &gctx,
         scene,

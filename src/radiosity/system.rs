@@ -3,8 +3,10 @@
 //! elements are unions of fine ones, so G_coarse is a sum of G_fine
 //! entries), and the two solutions.
 
+use super::context::Ctx;
 use super::direct;
-use super::formfactor::{element_pair, Ctx};
+use super::element::Geom;
+use super::formfactor::element_pair;
 use super::mesh::{Element, Mesh};
 use super::solve::{solve, Method, Packed, Refused, Solution};
 use rayon::prelude::*;
@@ -42,13 +44,21 @@ pub struct Solved {
     /// [W m⁻²].
     pub direct_error: Vec<f64>,
     /// Quadrature error estimate of each fine element side's irradiance
-    /// from the view factors [W m⁻²].
+    /// from the view factors, its own and that of the radiosities it
+    /// receives [W m⁻²] (the direct light's own is `direct_error`).
     pub h_error: Vec<[f64; 2]>,
+    /// Quadrature error estimate of each fine element side's radiosity
+    /// [W m⁻²]: the view factors' and the direct light's, through every
+    /// interreflection.
+    pub b_error: Vec<[f64; 2]>,
 }
 
 /// Sides that can see other geometry: a point of some other primitive's
-/// bounding box lies strictly in front of the side's plane (spheres: the
-/// outside only).
+/// bounding box lies strictly in front of the side's plane. A sphere's
+/// outside is active when there is any other primitive, its inside always
+/// (it sees itself; with nothing inside it, no light and B = 0, at the cost
+/// of its cells' unknowns: whether light can reach it depends on the
+/// band's lights, and the exchange is shared by every band).
 pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
     let prims = ctx.geometry.prims();
     let tol = 1e-9 * ctx.geometry_diagonal();
@@ -64,7 +74,7 @@ pub fn active_sides(ctx: &Ctx, elems: &[Element]) -> Vec<[bool; 2]> {
         .iter()
         .map(|e| {
             let Some(n) = e.geom.plane_normal() else {
-                return [prims.len() > 1, false];
+                return [prims.len() > 1, true];
             };
             let c = e.geom.center();
             let mut out = [false; 2];
@@ -160,6 +170,13 @@ pub fn form_factors(
             let base = starts[i];
             let row_start = |a: usize| a * (2 * packed_n - a + 1) / 2;
             let mut worst = 0.0f64;
+            // A sphere cell's inside sees itself (G_ii, the diagonal).
+            if let (Geom::SphereCell { .. }, Some(a)) = (elems[i].geom, index[i][1]) {
+                let (v, err) = element_pair(ctx, &elems[i], &elems[i], [false, true]);
+                worst = worst.max(err / elems[i].area);
+                chunk[row_start(a) - base] += v[1][1];
+                chunk_e[row_start(a) - base] += err as f32;
+            }
             for j in i + 1..elems.len() {
                 if index[j] == [None, None] {
                     continue;
@@ -183,12 +200,17 @@ pub fn form_factors(
     Ok((g, index, worst, errors))
 }
 
+/// What a level needs of an element: area [m²], reflectance, emitted
+/// radiosity per side [W m⁻²], and per side whether the environment can
+/// reach it (not a sphere's inside).
+type Props = (f64, f64, [f64; 2], [bool; 2]);
+
 /// Solve one level: G over the level's sides, per-element direct
 /// irradiance, areas and reflectances.
 fn level(
     g: &Packed,
     index: &[[Option<usize>; 2]],
-    elems: &[(f64, f64, [f64; 2])],
+    elems: &[Props],
     direct: &[[f64; 2]],
     env: f64,
     method: Method,
@@ -199,14 +221,22 @@ fn level(
     let mut rho = vec![0.0; n];
     let mut e = vec![0.0; n];
     let sums = g.row_sums();
-    let sky = |k: usize, a: f64| env * std::f64::consts::PI * (1.0 - sums[k] / a).max(0.0);
+    // The sky over the uncovered part of a side's hemisphere (none inside
+    // a sphere, where rounding would leave 1 − Σ F slightly above 0).
+    let sky = |k: usize, a: f64, open: bool| {
+        if open {
+            env * std::f64::consts::PI * (1.0 - sums[k] / a).max(0.0)
+        } else {
+            0.0
+        }
+    };
     for (i, ix) in index.iter().enumerate() {
-        let (a, r, emit) = elems[i];
+        let (a, r, emit, open) = elems[i];
         for s in 0..2 {
             if let Some(k) = ix[s] {
                 area[k] = a;
                 rho[k] = r;
-                e[k] = emit[s] + r * (direct[i][s] + sky(k, a));
+                e[k] = emit[s] + r * (direct[i][s] + sky(k, a, open[s]));
             }
         }
     }
@@ -215,17 +245,22 @@ fn level(
     let mut b = Vec::with_capacity(index.len());
     let mut h = Vec::with_capacity(index.len());
     for (i, ix) in index.iter().enumerate() {
-        let (a, r, emit) = elems[i];
+        let (a, r, emit, open) = elems[i];
         let mut bi = [0.0; 2];
         let mut hi = [0.0; 2];
         for s in 0..2 {
             match ix[s] {
                 Some(k) => {
-                    hi[s] = direct[i][s] + sky(k, a) + gb[k] / a;
+                    hi[s] = direct[i][s] + sky(k, a, open[s]) + gb[k] / a;
                     bi[s] = solution.b[k];
                 }
                 None => {
-                    hi[s] = direct[i][s] + env * std::f64::consts::PI;
+                    let sky = if open[s] {
+                        env * std::f64::consts::PI
+                    } else {
+                        0.0
+                    };
+                    hi[s] = direct[i][s] + sky;
                     bi[s] = emit[s] + r * hi[s];
                 }
             }
@@ -342,8 +377,12 @@ pub fn solve_with(
     let ff_seconds = x.seconds + t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let env = direct::environment(scene);
-    let props: Vec<(f64, f64, [f64; 2])> =
-        mesh.elems.iter().map(|e| (e.area, e.rho, e.emit)).collect();
+    let open = |e: &Element| [true, !matches!(e.geom, Geom::SphereCell { .. })];
+    let props: Vec<Props> = mesh
+        .elems
+        .iter()
+        .map(|e| (e.area, e.rho, e.emit, open(e)))
+        .collect();
     let fine = level(g, index, &props, &direct, env, method, memory_limit)?;
     // Quadrature error of each fine side's irradiance: (1/A) Σ_b ε_ab |B_b|.
     let eg = Packed {
@@ -352,22 +391,38 @@ pub fn solve_with(
     };
     let eb = eg.matvec(&fine.solution.b.iter().map(|b| b.abs()).collect::<Vec<_>>());
     drop(eg);
-    let h_error: Vec<[f64; 2]> = index
-        .iter()
-        .zip(&mesh.elems)
-        .map(|(ix, e)| {
-            let mut out = [0.0; 2];
-            for s in 0..2 {
-                if let Some(k) = ix[s] {
-                    out[s] = eb[k] / e.area;
-                }
+    // Those errors and the direct light's, carried through the
+    // interreflections: δB solves (I − ρF) δB = ρ (ε_H + ε_direct) with the
+    // same G (every term ≥ 0, so δB bounds the first-order error of B that
+    // the quadrature leaves; the refinement estimate cannot see it, as both
+    // levels share G). CG, O(n²) per iteration, whatever the solver of B.
+    let n = g.n;
+    let (mut area, mut rho, mut rhs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for (i, (ix, e)) in index.iter().zip(&mesh.elems).enumerate() {
+        for k in ix.iter().flatten() {
+            area[*k] = e.area;
+            rho[*k] = e.rho;
+            rhs[*k] = e.rho * (eb[*k] / e.area + direct_error[i]);
+        }
+    }
+    let db = solve(g, &area, &rho, &rhs, Method::Iterative, memory_limit)?.b;
+    let gdb = g.matvec(&db);
+    let mut h_error = Vec::with_capacity(index.len());
+    let mut b_error = Vec::with_capacity(index.len());
+    for (i, (ix, e)) in index.iter().zip(&mesh.elems).enumerate() {
+        let (mut h, mut b) = ([0.0; 2], [e.rho * direct_error[i]; 2]);
+        for s in 0..2 {
+            if let Some(k) = ix[s] {
+                h[s] = (eb[k] + gdb[k]) / e.area;
+                b[s] = db[k];
             }
-            out
-        })
-        .collect();
+        }
+        h_error.push(h);
+        b_error.push(b);
+    }
     // Coarse: direct light aggregates exactly (area-weighted).
     let nc = mesh.coarse_count;
-    let mut cprops = vec![(0.0, 0.0, [0.0; 2]); nc];
+    let mut cprops: Vec<Props> = vec![(0.0, 0.0, [0.0; 2], [true; 2]); nc];
     let mut cdirect = vec![[0.0; 2]; nc];
     for (i, e) in mesh.elems.iter().enumerate() {
         let c = e.coarse as usize;
@@ -375,7 +430,7 @@ pub fn solve_with(
             debug_assert!(active[i][s] || index[i][s].is_none());
             cdirect[c][s] += e.area * direct[i][s];
         }
-        cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit);
+        cprops[c] = (cprops[c].0 + e.area, e.rho, e.emit, open(e));
     }
     for c in 0..nc {
         for d in cdirect[c].iter_mut() {
@@ -392,5 +447,6 @@ pub fn solve_with(
         matrix_bytes: Packed::bytes(g.n),
         direct_error,
         h_error,
+        b_error,
     })
 }

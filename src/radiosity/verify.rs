@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The analytic cases radiosity can solve (diffuse surfaces only).
-pub const DIFFUSE_CASES: [&str; 8] = [
+pub const DIFFUSE_CASES: [&str; 9] = [
     "parallel_squares",
     "disk_probe",
     "point_patch",
@@ -22,6 +22,7 @@ pub const DIFFUSE_CASES: [&str; 8] = [
     "furnace_095",
     "spot_patch",
     "directional",
+    "concentric_spheres",
 ];
 
 /// The relative bound of the analytic rows: the Monte Carlo checks bound

@@ -4,8 +4,9 @@
 //! at a stated target of 1e-6 relative (plus 1e-12 absolute) per entry;
 //! JSON and CSV output, and reading either back for a patch-level solve.
 
+use super::context::Ctx;
 use super::element::Geom;
-use super::formfactor::{element_pair, Ctx};
+use super::formfactor::element_pair;
 use super::mesh::Element;
 use crate::geometry::Shape;
 use crate::scene::{InputError, Scene};

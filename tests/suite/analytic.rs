@@ -101,6 +101,7 @@ fn every_case_is_tested() {
             "conductor",
             "meter_disk",
             "sphere_patch",
+            "concentric_spheres",
             "triangle_patches",
             "two_sided_emitter",
             "spectral_furnace",
@@ -109,6 +110,14 @@ fn every_case_is_tested() {
             "blackbody_luminance"
         ]
     );
+}
+
+/// Radiosity between concentric spheres (an emitting sphere inside a
+/// diffuse one): patches on both, probes, a fluence probe and a meter in
+/// the gap, every estimator.
+#[test]
+fn concentric_spheres() {
+    check_case("concentric_spheres");
 }
 
 #[test]

@@ -216,18 +216,7 @@ fn diffuse_analytic_cases() {
     let cases = radsense::validate::load_cases(root).expect("cases");
     let mut ran = 0;
     for case in &cases {
-        if ![
-            "parallel_squares",
-            "disk_probe",
-            "point_patch",
-            "environment",
-            "furnace_05",
-            "furnace_095",
-            "spot_patch",
-            "directional",
-        ]
-        .contains(&case.name.as_str())
-        {
+        if !radsense::radiosity::verify::DIFFUSE_CASES.contains(&case.name.as_str()) {
             continue;
         }
         let scene = load_files(
@@ -265,7 +254,7 @@ fn diffuse_analytic_cases() {
         }
         ran += 1;
     }
-    assert_eq!(ran, 8);
+    assert_eq!(ran, 9);
 }
 
 /// A furnace whose B is exact: every element of the ρ = 0.95 cube has
@@ -387,4 +376,146 @@ fn spectral_bands_sharing_form_factors_equal_their_own_solves() {
     // The bands differ (the test compares something).
     let v = |b: usize| shared.outcomes[b].measurements[0].value;
     assert!((v(0) - v(7)).abs() > 1e-3 * v(7).abs(), "{} {}", v(0), v(7));
+}
+
+/// The inside of a sphere (docs/radiosity.md, "View factors"): a lone
+/// sphere's inside cells exchange in closed form (each row sums to 1 to
+/// rounding, the diagonal is A²/(4πR²)); between concentric spheres the
+/// outer inside sees the inner sphere over (r₁/r₂)² = 1/4 of its view and
+/// closes to 1, and the inner outside sees only the outer inside, within
+/// the view factors' own error estimates.
+#[test]
+fn sphere_insides_close_and_exchange_in_closed_form() {
+    use radsense::radiosity::context::Ctx;
+    use radsense::radiosity::{mesh, system};
+    let sphere = |name: &str, r: f64| {
+        format!(
+            r#"{{ "name": "{name}", "type": "sphere", "center": [0, 0, 0], "radius": {r}, "material": "m" }}"#
+        )
+    };
+    let scene_of = |shapes: &[String]| {
+        scene_only(&format!(
+            r#"{{ "materials": {{ "m": {{ "type": "diffuse", "reflectance": 0.5 }} }}, "shapes": [ {} ] }}"#,
+            shapes.join(", ")
+        ))
+    };
+    // Per element side (element, side): Σ_b G_ab / A over the columns b
+    // of each shape, and the row's summed error estimates / A.
+    let rows = |scene: &Scene, max_element: f64| {
+        let m = mesh::build(scene, &P, max_element).expect("mesh");
+        let ctx = Ctx::new(&scene.geometry, 1e-3, 1e-9, 8);
+        let active = system::active_sides(&ctx, &m.elems);
+        let (g, index, _, errors) =
+            system::form_factors(&ctx, &m.elems, &active, u64::MAX).expect("form factors");
+        let mut out = Vec::new();
+        for (i, ei) in m.elems.iter().enumerate() {
+            for si in 0..2 {
+                let Some(a) = index[i][si] else { continue };
+                let mut by_shape = [0.0f64; 2];
+                let mut err = 0.0f64;
+                for (j, ej) in m.elems.iter().enumerate() {
+                    for b in index[j].iter().flatten() {
+                        let v = g.get(a, *b);
+                        by_shape[ej.shape.expect("shape") as usize] += v / ei.area;
+                        let (lo, hi) = if a <= *b { (a, *b) } else { (*b, a) };
+                        err += f64::from(errors[g.row_start(lo) + hi - lo]) / ei.area;
+                    }
+                }
+                out.push((
+                    ei.shape.expect("shape"),
+                    si,
+                    by_shape,
+                    err,
+                    g.get(a, a),
+                    ei.area,
+                ));
+            }
+        }
+        out
+    };
+    let r = 0.7;
+    let lone = rows(&scene_of(&[sphere("ball", r)]), 0.3);
+    assert!(lone.len() > 16, "{} sides", lone.len());
+    for (_, side, sums, _, diag, area) in &lone {
+        assert_eq!(*side, 1, "a lone sphere's outside sees nothing: no unknown");
+        assert!((sums[0] - 1.0).abs() < 1e-12, "closure {}", sums[0]);
+        let want = area * area / (4.0 * std::f64::consts::PI * r * r);
+        assert!((diag - want).abs() <= 1e-12 * want, "G_ii {diag} vs {want}");
+    }
+    let two = rows(
+        &scene_of(&[sphere("inner", 0.5), sphere("outer", 1.0)]),
+        0.45,
+    );
+    let mut seen = [0usize; 2];
+    for (shape, side, sums, err, _, _) in &two {
+        let (to_inner, to_outer) = (sums[0], sums[1]);
+        match (shape, side) {
+            // The inner sphere's outside: all of its view is the outer inside.
+            (0, 0) => {
+                assert!(
+                    (to_outer - 1.0).abs() <= 4.0 * err + 1e-9,
+                    "{to_outer} ± {err}"
+                );
+                assert_eq!(to_inner, 0.0);
+                seen[0] += 1;
+            }
+            // The outer inside: 1/4 to the inner sphere, 3/4 to itself.
+            (1, 1) => {
+                assert!(
+                    (to_inner - 0.25).abs() <= 4.0 * err + 1e-9,
+                    "{to_inner} ± {err}"
+                );
+                assert!(
+                    (to_inner + to_outer - 1.0).abs() <= 4.0 * err + 1e-9,
+                    "closure {} ± {err}",
+                    to_inner + to_outer
+                );
+                seen[1] += 1;
+            }
+            // The inner inside sees only itself, in closed form.
+            (0, 1) => assert!(
+                (to_inner - 1.0).abs() < 1e-12 && to_outer == 0.0,
+                "{sums:?}"
+            ),
+            // The outer outside sees nothing.
+            _ => assert!(to_inner + to_outer == 0.0, "{shape} {side}: {sums:?}"),
+        }
+    }
+    assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
+}
+
+/// An integrating sphere: a point light I at the centre of a diffuse
+/// sphere (R = 1 m, ρ = 0.5) lights the wall uniformly, so the wall's
+/// irradiance is E = I/R² + ρ E (the inside sees itself whole): E =
+/// I/(R²(1 − ρ)) = 2 W m⁻². A probe inside facing away from the light
+/// reads the wall's π L = ρ E = 1, facing it I/d² + ρ E; a meter reads
+/// ρE/π. Point light inside, the inside's unknowns and gathers from
+/// inside: every value within 2d + 1e-9 relative and 1 %.
+#[test]
+fn integrating_sphere() {
+    let scene = r#"{ "materials": { "m": { "type": "diffuse", "reflectance": 0.5 } },
+        "shapes": [ { "name": "ball", "type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m" } ],
+        "lights": [ { "type": "point", "position": [0, 0, 0], "intensity": 1 } ] }"#;
+    let sensors = r#"{ "sensors": [
+        { "name": "wall", "type": "patches", "on": "ball", "two_sided": true },
+        { "name": "probe", "type": "irradiance_probe", "points": [
+            { "position": [0.3, 0, 0], "normal": [1, 0, 0] },
+            { "position": [0.3, 0, 0], "normal": [-1, 0, 0] } ] },
+        { "name": "meter", "type": "radiance_meter", "position": [0, 0.2, 0], "direction": [0, 1, 0], "half_angle_deg": 20 } ] }"#;
+    let s = with_sensors(scene, sensors);
+    let o = radiosity::run(&s, &P, &Options::default()).expect("solve");
+    let e = 2.0;
+    for (sensor, bin, want) in [
+        ("wall", 0, e),
+        ("probe", 0, 0.5 * e),
+        ("probe", 1, 1.0 / 0.09 + 0.5 * e),
+        ("meter", 0, 0.5 * e / std::f64::consts::PI),
+    ] {
+        let (v, d) = value(&o, sensor, bin);
+        let dev = (v - want).abs();
+        assert!(
+            dev <= 2.0 * d + 1e-9 * want && dev <= 0.01 * want,
+            "{sensor}[{bin}]: {v} ± {d} vs {want}"
+        );
+    }
 }

@@ -2,7 +2,7 @@
 //! that read back, `run --estimator radiosity` writes the measurement
 //! vector, and bad input is refused with the file and field.
 
-use crate::radiosity::{with_sensors, P};
+use crate::radiosity::P;
 use radsense::radiosity::{self, viewfactors, Options};
 use radsense::scene::load_files;
 use std::path::Path;
@@ -236,18 +236,6 @@ fn radiosity_bad_input() {
         }
         assert!(!out.exists());
     }
-    // A probe inside a diffuse sphere: the sensor file and field are named.
-    let scene = r#"{ "materials": { "m": { "type": "diffuse", "reflectance": 0.5 } },
-        "shapes": [ { "name": "ball", "type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m" } ],
-        "lights": [ { "type": "point", "position": [0, 0, 3], "intensity": 1 } ] }"#;
-    let sensors = r#"{ "sensors": [ { "name": "p", "type": "fluence_probe", "points": [ { "position": [0, 0, 0] } ] } ] }"#;
-    let s = with_sensors(scene, sensors);
-    let e = radiosity::run(&s, &P, &Options::default()).expect_err("inside");
-    let msg = e.to_string();
-    assert!(
-        msg.contains("sensors") && msg.contains("sensors[0]") && msg.contains("inside of a sphere"),
-        "{msg}"
-    );
     // The dense solver refuses a system beyond the memory limit and names
     // the iterative option.
     let room = load_files(
