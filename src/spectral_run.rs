@@ -8,6 +8,7 @@
 use crate::input::InputError;
 use crate::output::channels::{channel_rows, BandRow};
 use crate::output::{self, Row};
+use crate::run::auto::{run_auto, run_chosen, Choice};
 use crate::run::{RunResult, Settings};
 use crate::scene::Scene;
 use crate::sensor::response::{self, Channel};
@@ -92,12 +93,13 @@ impl From<InputError> for SpectralError {
 
 /// Run every band: `first` is the scene at band 0, `load(b)` loads band
 /// b, and `run_band(b, scene, settings)` runs one band (a progress bar,
-/// or `run::run`).
+/// `run::run`, or `--estimator auto`, which swaps the scene's groups in
+/// and out and so takes it mutably).
 pub fn run_bands(
-    first: Scene,
+    mut first: Scene,
     settings: &Settings,
     load: &dyn Fn(usize) -> Result<Scene, InputError>,
-    run_band: &mut dyn FnMut(usize, &Scene, &Settings) -> RunResult,
+    run_band: &mut dyn FnMut(usize, &mut Scene, &Settings) -> RunResult,
 ) -> Result<SpectralRun, SpectralError> {
     let count = first.bands.len().max(1);
     let labels: Vec<String> = if first.bands.is_empty() {
@@ -108,7 +110,7 @@ pub fn run_bands(
     let mut bands = Vec::with_capacity(count);
     let mut seeds = Vec::with_capacity(count);
     // Band b with `spent` seconds gone before it (its share of --time).
-    let mut run_at = |b: usize, scene: &Scene, spent: f64| {
+    let mut run_at = |b: usize, scene: &mut Scene, spent: f64| {
         let s = band_settings(settings, b, count, spent);
         seeds.push(s.seed);
         let band = run_band(b, scene, &s);
@@ -120,13 +122,13 @@ pub fn run_bands(
         );
         band
     };
-    let mut result = run_at(0, &first, 0.0);
+    let mut result = run_at(0, &mut first, 0.0);
     for b in 1..count {
         if result.interrupted {
             return Err(SpectralError::Interrupted(b - 1, count));
         }
-        let scene = load(b)?;
-        let band = run_at(b, &scene, result.time_s);
+        let mut scene = load(b)?;
+        let band = run_at(b, &mut scene, result.time_s);
         merge_band(&mut result, band);
     }
     if count > 1 {
@@ -169,5 +171,42 @@ impl SpectralRun {
     /// The rows: group, bin, channel.
     pub fn rows(&self) -> Vec<Row<'_>> {
         channel_rows(&self.scene, &self.channels, &self.bands, &self.labels)
+    }
+}
+
+/// `--estimator auto` over the bands (docs/physics.md, "Choosing the
+/// estimator"): the first band's pilots choose each group's estimator,
+/// and every later band runs with those choices (the bands differ only in
+/// reflectances and emission, and any choice is unbiased).
+#[derive(Default)]
+pub struct AutoBands {
+    chosen: Option<Vec<Choice>>,
+    label: String,
+}
+
+impl AutoBands {
+    /// Run one band: with pilots the first time, with the first band's
+    /// choices after.
+    pub fn run(
+        &mut self,
+        scene: &mut Scene,
+        settings: &Settings,
+        progress: &mut dyn FnMut(Option<f64>, f64),
+    ) -> RunResult {
+        if let Some(c) = &self.chosen {
+            return run_chosen(scene, settings, c, progress);
+        }
+        let r = run_auto(scene, settings, progress);
+        self.chosen = Some(r.auto.clone());
+        self.label = scene.bands.first().map(|b| b.label()).unwrap_or_default();
+        r
+    }
+
+    /// The note a run of several bands adds.
+    pub fn note(&self) -> String {
+        format!(
+            "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
+            self.label
+        )
     }
 }

@@ -262,24 +262,34 @@ fn run_scene(
     let auto = estimator == "auto";
     let m = meta(&sc);
     if sc.is_spectral() {
-        if auto || shard.is_some() {
+        if shard.is_some() {
             return Err(input_error(
-                "a spectral scene (or a sensor with a spectral response) runs band by band: not with estimator=\"auto\" or shard (docs/physics.md, \"Spectra\")",
+                "a spectral scene (or a sensor with a spectral response) runs band by band: not with shard (docs/physics.md, \"Spectra\")",
             ));
         }
         let ((sn, st), (nn, nt)) = (text_of(&scene)?, text_of(&sensors)?);
         let out: Result<String, String> = py.allow_threads(|| {
             pool.install(|| {
                 let load = |b: usize| load_texts_band(&st, &sn, &nt, &nn, b);
-                let run = radsense::spectral_run::run_bands(sc, &s, &load, &mut |_, scene, st| {
-                    run::run(scene, st, &mut |_, _| {})
-                })
-                .map_err(|e| match e {
-                    radsense::spectral_run::SpectralError::Input(e) => e.to_string(),
-                    radsense::spectral_run::SpectralError::Interrupted(..) => {
-                        "interrupted".to_string()
-                    }
-                })?;
+                let mut bands = radsense::spectral_run::AutoBands::default();
+                let count = sc.bands.len();
+                let mut run =
+                    radsense::spectral_run::run_bands(sc, &s, &load, &mut |_, scene, st| {
+                        if auto {
+                            bands.run(scene, st, &mut |_, _| {})
+                        } else {
+                            run::run(scene, st, &mut |_, _| {})
+                        }
+                    })
+                    .map_err(|e| match e {
+                        radsense::spectral_run::SpectralError::Input(e) => e.to_string(),
+                        radsense::spectral_run::SpectralError::Interrupted(..) => {
+                            "interrupted".to_string()
+                        }
+                    })?;
+                if auto && count > 1 {
+                    run.result.partial_reach.push(bands.note());
+                }
                 let rows = run.rows();
                 let mut out = Vec::new();
                 let src = Sources {

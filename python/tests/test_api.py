@@ -176,3 +176,10 @@ def test_a_spectral_run_is_the_command_lines_with_channels(tmp_path):
     # Dicts give the same values as the files.
     d = radsense.run(scene, sensors, spp=128)
     assert d.value("luminance", "V")[0] == r.value("luminance", "V")[0]
+    # estimator="auto": the first band's pilots choose, as on the command
+    # line, and the output says so.
+    a = radsense.run("scenes/analytic/spectral_furnace.json",
+                     "sensors/analytic/spectral_furnace.json", spp=256, estimator="auto")
+    doc = json.loads(a.json)
+    assert [c["sensor"] for c in doc["auto"]] == ["meter", "probe", "luminance"]
+    assert any("chosen by the pilots of band 1" in n for n in doc["notes"])

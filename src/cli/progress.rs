@@ -157,6 +157,15 @@ pub(super) fn run_state_with_progress(
 /// [`run_with_progress`] under `--estimator auto`: the bar in thousandths
 /// of the work, when the stopping rule knows the fraction.
 fn run_auto_with_progress(scene: &mut Scene, settings: &Settings, bar: bool) -> RunResult {
+    with_auto_bar(bar, |show| run::auto::run_auto(scene, settings, show))
+}
+
+/// Run `f` (`--estimator auto`, or a spectral band of it) under a progress
+/// bar of the fraction it reports.
+pub(super) fn with_auto_bar(
+    bar: bool,
+    f: impl FnOnce(&mut dyn FnMut(Option<f64>, f64)) -> RunResult,
+) -> RunResult {
     let bar = bar.then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -167,7 +176,7 @@ fn run_auto_with_progress(scene: &mut Scene, settings: &Settings, bar: bool) -> 
         );
         b
     });
-    let result = run::auto::run_auto(scene, settings, &mut |frac, elapsed| {
+    let result = f(&mut |frac: Option<f64>, elapsed: f64| {
         if let Some(b) = &bar {
             match frac {
                 Some(f) => b.set_position((f * 1000.0) as u64),

@@ -505,7 +505,6 @@ fn run_spectral(
     loaded: Loaded,
 ) -> Result<(), Failure> {
     let refused = [
-        ("--estimator auto", a.estimator == EstimatorArg::Auto),
         ("--checkpoint", a.state.checkpoint.is_some()),
         ("--resume", a.state.resume.is_some()),
         ("--shard", shard.is_some()),
@@ -514,7 +513,7 @@ fn run_spectral(
     ];
     if let Some((opt, _)) = refused.iter().find(|(_, on)| *on) {
         return Err(usage(format!(
-            "{opt}: not with a spectral scene or a sensor with a spectral response (yet): each band is its own run; run bdpt, path or light (docs/physics.md, \"Spectra\")"
+            "{opt}: not with a spectral scene or a sensor with a spectral response (yet): each band is its own run (docs/physics.md, \"Spectra\")"
         )));
     }
     let (Some(scene), Some(sensors)) = (a.scene.as_deref(), a.sensors.as_deref()) else {
@@ -541,5 +540,6 @@ fn run_spectral(
         outputs: a.outputs(),
         threads: a.threads,
         max_memory: a.max_memory,
+        auto: a.estimator == EstimatorArg::Auto,
     })
 }

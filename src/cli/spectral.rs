@@ -9,7 +9,7 @@ use super::{pool, Failure};
 use crate::output::image;
 use crate::run::Settings;
 use crate::scene::load::{load_texts_band, read_text};
-use crate::spectral_run::{run_bands, SpectralError};
+use crate::spectral_run::{run_bands, AutoBands, SpectralError};
 use std::io::IsTerminal;
 use std::path::Path;
 
@@ -27,6 +27,9 @@ pub(super) struct Request<'a> {
     pub(super) threads: Option<usize>,
     /// `--max-memory`.
     pub(super) max_memory: Option<u64>,
+    /// `--estimator auto`: band 1's pilots choose each group's estimator,
+    /// and every band runs with those choices.
+    pub(super) auto: bool,
 }
 
 /// The scene and sensor texts, read once, from which the bands beyond the
@@ -81,6 +84,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         outputs,
         threads,
         max_memory,
+        auto,
     } = req;
     let Loaded {
         scene,
@@ -96,9 +100,15 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     let load = |b: usize| files.load(b);
     let show_progress = !outputs.quiet && std::io::stderr().is_terminal();
     let labels: Vec<String> = scene.bands.iter().map(|b| b.label()).collect();
-    let mut run_band = |b: usize, scene: &crate::scene::Scene, s: &Settings| {
+    let mut auto_bands = AutoBands::default();
+    let mut run_band = |b: usize, scene: &mut crate::scene::Scene, s: &Settings| {
         if !outputs.quiet && count > 1 {
             eprintln!("radsense: band {}/{count}: {}", b + 1, labels[b]);
+        }
+        if auto {
+            return pool.install(|| {
+                progress::with_auto_bar(show_progress, |p| auto_bands.run(scene, s, p))
+            });
         }
         pool.install(|| {
             let state = progress::run_state_with_progress(
@@ -117,7 +127,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     crate::run::interrupt::set_exit_on_signal(false);
     let outcome = run_bands(scene, &settings, &load, &mut run_band);
     crate::run::interrupt::set_exit_on_signal(true);
-    let run = match outcome {
+    let mut run = match outcome {
         Ok(run) => run,
         Err(SpectralError::Input(e)) => return Err(e.into()),
         Err(SpectralError::Interrupted(b, n)) => {
@@ -130,6 +140,20 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
             })
         }
     };
+    if auto {
+        if count > 1 {
+            run.result.partial_reach.push(auto_bands.note());
+        }
+        let problem = crate::radiosity::Problem {
+            scene_file: &scene_name,
+            sensors_file: &sensors_name,
+        };
+        if crate::radiosity::applies(&run.scene, &problem).is_ok() {
+            run.result
+                .partial_reach
+                .push(super::run::RADIOSITY_APPLIES.to_string());
+        }
+    }
     let rows = pool.install(|| run.rows());
     let names = (scene_name.as_str(), sensors_name.as_str());
     pool.install(|| write_vector(&outputs, names, &settings, &run.result, &rows))?;

@@ -107,6 +107,28 @@ pub fn run_auto(
     settings: &Settings,
     progress: &mut dyn FnMut(Option<f64>, f64),
 ) -> RunResult {
+    run_groups(scene, settings, None, progress)
+}
+
+/// [`run_auto`] with the choices made already, one per group (the bands
+/// of a spectral scene after the first, which run under the first band's
+/// choices: docs/physics.md, "Choosing the estimator"): no pilots, and
+/// the choices are reported as they were made.
+pub fn run_chosen(
+    scene: &mut Scene,
+    settings: &Settings,
+    choices: &[Choice],
+    progress: &mut dyn FnMut(Option<f64>, f64),
+) -> RunResult {
+    run_groups(scene, settings, Some(choices), progress)
+}
+
+fn run_groups(
+    scene: &mut Scene,
+    settings: &Settings,
+    given: Option<&[Choice]>,
+    progress: &mut dyn FnMut(Option<f64>, f64),
+) -> RunResult {
     let start = Instant::now();
     let groups = std::mem::take(&mut scene.sensors);
     let n = groups.len();
@@ -117,19 +139,26 @@ pub fn run_auto(
     let mut interrupted = false;
     for (gi, g) in groups.iter().enumerate() {
         scene.sensors = vec![g.clone()];
-        let pilots: Vec<(Strategies, Pilot)> = CANDIDATES
-            .iter()
-            .map(|&s| (s, pilot(scene, settings, s)))
-            .collect();
-        let best = pilots
-            .iter()
-            .filter(|(_, p)| p.values.is_some())
-            .min_by(|a, b| {
-                (a.1.flagged, -a.1.efficiency)
-                    .partial_cmp(&(b.1.flagged, -b.1.efficiency))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-            })
-            .map_or(settings.estimator.strategies, |(s, _)| *s);
+        let chosen = given.and_then(|c| c.iter().find(|c| c.sensor == g.name));
+        let pilots: Vec<(Strategies, Pilot)> = match chosen {
+            Some(_) => Vec::new(),
+            None => CANDIDATES
+                .iter()
+                .map(|&s| (s, pilot(scene, settings, s)))
+                .collect(),
+        };
+        let best = match chosen {
+            Some(c) => c.estimator,
+            None => pilots
+                .iter()
+                .filter(|(_, p)| p.values.is_some())
+                .min_by(|a, b| {
+                    (a.1.flagged, -a.1.efficiency)
+                        .partial_cmp(&(b.1.flagged, -b.1.efficiency))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .map_or(settings.estimator.strategies, |(s, _)| *s),
+        };
         let mut s = *settings;
         s.estimator.strategies = best;
         s.estimator.only = None;
@@ -157,11 +186,14 @@ pub fn run_auto(
             });
         group.flags.extend(disagreements(&pilots));
         results.push(group);
-        choices.push(Choice {
-            sensor: g.name.clone(),
-            estimator: best,
-            efficiency: pilots.iter().map(|(s, p)| (*s, p.efficiency)).collect(),
-            flagged: pilots.iter().map(|(s, p)| (*s, p.flagged)).collect(),
+        choices.push(match chosen {
+            Some(c) => c.clone(),
+            None => Choice {
+                sensor: g.name.clone(),
+                estimator: best,
+                efficiency: pilots.iter().map(|(s, p)| (*s, p.efficiency)).collect(),
+                flagged: pilots.iter().map(|(s, p)| (*s, p.flagged)).collect(),
+            },
         });
     }
     scene.sensors = groups;

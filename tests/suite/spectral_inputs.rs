@@ -325,7 +325,7 @@ fn options_a_spectral_run_cannot_take_are_refused() {
     let dir = fresh_dir("spectral-refused");
     let d = dir.to_str().expect("utf8");
     for (extra, named) in [
-        (vec!["--estimator", "auto"], "--estimator auto"),
+        (vec!["--checkpoint", "c.state"], "--checkpoint"),
         (vec!["--plot", d], "--plot"),
         (vec!["--preview", "p.png"], "--preview"),
     ] {
@@ -342,4 +342,61 @@ fn options_a_spectral_run_cannot_take_are_refused() {
     let o = radsense(&["tradeoff", s, "--sensors", n, "-o", d]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("spectral"), "{}", text(&o.stderr));
+}
+
+/// `--estimator auto` on a spectral scene: band 1's pilots choose each
+/// group's estimator, every band runs with it, the output says so (the
+/// `auto` array, a note), and the channels of the two-band furnace read
+/// their exact values (scenes/analytic/exact.json) within 4σ and 2 %.
+#[test]
+fn auto_chooses_on_the_first_band_for_every_band() {
+    let dir = fresh_dir("spectral-auto");
+    let out = dir.join("auto.json");
+    let o = radsense(&[
+        "run",
+        "scenes/analytic/spectral_furnace.json",
+        "--sensors",
+        "sensors/analytic/spectral_furnace.json",
+        "--estimator",
+        "auto",
+        "--spp",
+        "6000",
+        "-q",
+        "-o",
+        out.to_str().expect("utf8"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("output")).expect("json");
+    let auto = v["auto"].as_array().expect("auto array");
+    assert_eq!(auto.len(), 3, "{auto:?}");
+    for c in auto {
+        let e = c["estimator"].as_str().expect("estimator");
+        assert!(["bdpt", "path", "light"].contains(&e), "{c}");
+    }
+    let notes = v["notes"].to_string();
+    assert!(notes.contains("chosen by the pilots of band 1"), "{notes}");
+    let exact = [
+        ("meter", "400-500 nm", 2.0),
+        ("probe", "400-500 nm", 2.0 * std::f64::consts::PI),
+        ("meter", "500-600 nm", 5.0),
+        ("probe", "500-600 nm", 5.0 * std::f64::consts::PI),
+    ];
+    let rows = v["measurements"].as_array().expect("measurements");
+    for (sensor, channel, want) in exact {
+        let r = rows
+            .iter()
+            .find(|r| r["sensor"] == sensor && r["channel"] == channel)
+            .unwrap_or_else(|| panic!("no {sensor} {channel}"));
+        assert_eq!(r["status"], "ok", "{r}");
+        let (x, s) = (
+            r["value"].as_f64().expect("value"),
+            r["std_error"].as_f64().expect("σ"),
+        );
+        let d = (x - want).abs();
+        assert!(
+            d <= 4.0 * s && d <= 0.02 * want,
+            "{sensor} {channel}: {x} ± {s}, exact {want}"
+        );
+    }
 }
