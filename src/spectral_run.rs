@@ -91,6 +91,53 @@ impl From<InputError> for SpectralError {
     }
 }
 
+/// One band's run: its result and its rows in [`output::rows`] order.
+pub type BandRun = (RunResult, Vec<BandRow>);
+
+/// The runs of all bands together: the merged result, each band's rows,
+/// and each band's seed.
+pub type Bands = (RunResult, Vec<Vec<BandRow>>, Vec<u64>);
+
+/// The loop over the bands that [`run_bands`] and `radsense tradeoff`
+/// share: band b gets [`band_settings`] (its seed, its share of what the
+/// bands before it left of `--time`), and `visit(b, settings)` finds its
+/// scene, runs it and returns its [`BandRun`]. A band that a signal
+/// stopped before the last ends the loop with
+/// [`SpectralError::Interrupted`].
+pub fn each_band(
+    count: usize,
+    settings: &Settings,
+    visit: &mut dyn FnMut(usize, &Settings) -> Result<BandRun, SpectralError>,
+) -> Result<Bands, SpectralError> {
+    let mut bands = Vec::with_capacity(count);
+    let mut seeds = Vec::with_capacity(count);
+    let mut result: Option<RunResult> = None;
+    for b in 0..count {
+        let spent = result.as_ref().map_or(0.0, |r| r.time_s);
+        if result.as_ref().is_some_and(|r| r.interrupted) {
+            return Err(SpectralError::Interrupted(b - 1, count));
+        }
+        let s = band_settings(settings, b, count, spent);
+        seeds.push(s.seed);
+        let (run, rows) = visit(b, &s)?;
+        bands.push(rows);
+        match result.as_mut() {
+            Some(t) => merge_band(t, run),
+            None => result = Some(run),
+        }
+    }
+    let result = result.ok_or(SpectralError::Interrupted(0, 0))?;
+    Ok((result, bands, seeds))
+}
+
+/// A band's rows, owned.
+pub fn band_rows(scene: &Scene, run: &RunResult) -> Vec<BandRow> {
+    output::rows(scene, run)
+        .into_iter()
+        .map(BandRow::of)
+        .collect()
+}
+
 /// Run every band: `first` is the scene at band 0, `load(b)` loads band
 /// b, and `run_band(b, scene, settings)` runs one band (a progress bar,
 /// `run::run`, or `--estimator auto`, which swaps the scene's groups in
@@ -102,35 +149,19 @@ pub fn run_bands(
     run_band: &mut dyn FnMut(usize, &mut Scene, &Settings) -> RunResult,
 ) -> Result<SpectralRun, SpectralError> {
     let count = first.bands.len().max(1);
-    let labels: Vec<String> = if first.bands.is_empty() {
-        vec![String::new()]
-    } else {
-        first.bands.iter().map(|b| b.label()).collect()
-    };
-    let mut bands = Vec::with_capacity(count);
-    let mut seeds = Vec::with_capacity(count);
-    // Band b with `spent` seconds gone before it (its share of --time).
-    let mut run_at = |b: usize, scene: &mut Scene, spent: f64| {
-        let s = band_settings(settings, b, count, spent);
-        seeds.push(s.seed);
-        let band = run_band(b, scene, &s);
-        bands.push(
-            output::rows(scene, &band)
-                .into_iter()
-                .map(BandRow::of)
-                .collect(),
-        );
-        band
-    };
-    let mut result = run_at(0, &mut first, 0.0);
-    for b in 1..count {
-        if result.interrupted {
-            return Err(SpectralError::Interrupted(b - 1, count));
-        }
-        let mut scene = load(b)?;
-        let band = run_at(b, &mut scene, result.time_s);
-        merge_band(&mut result, band);
-    }
+    let labels = band_labels(&first);
+    let (mut result, bands, seeds) = each_band(count, settings, &mut |b, s| {
+        let mut loaded;
+        let scene = if b == 0 {
+            &mut first
+        } else {
+            loaded = load(b)?;
+            &mut loaded
+        };
+        let run = run_band(b, scene, s);
+        let rows = band_rows(scene, &run);
+        Ok((run, rows))
+    })?;
     if count > 1 {
         result.partial_reach.push(format!(
             "spectral scene: {count} bands ({}), each measured by its own run of the estimator (seeds {}{}); every channel is a weighted sum of its sensor's band values, and its standard error adds the bands' variances (docs/physics.md, \"Spectra\")",
@@ -149,6 +180,15 @@ pub fn run_bands(
         labels,
         result,
     })
+}
+
+/// The label of every band (`""` for a grey scene's one band).
+pub fn band_labels(scene: &Scene) -> Vec<String> {
+    if scene.bands.is_empty() {
+        vec![String::new()]
+    } else {
+        scene.bands.iter().map(|b| b.label()).collect()
+    }
 }
 
 /// Add band `band`'s run to the runs before it: counts and times summed,

@@ -7,7 +7,8 @@
 use super::{check_positive, pool, usage, Failure, Stdout};
 use crate::estimator::Strategies;
 use crate::output;
-use crate::tradeoff::{self, plot, read_reference, Reference};
+use crate::scene::load::{load_texts_band, read_text};
+use crate::tradeoff::{self, plot, read_reference, Reference, Subject};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -63,27 +64,42 @@ pub(super) fn cmd_tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
     let estimators = parse_estimators(&a.estimators)?;
     let reference: Option<Reference> = a.reference.as_deref().map(read_reference).transpose()?;
     let mut scene = crate::scene::load_files(&a.scene, &a.sensors)?;
-    if scene.is_spectral() {
-        // A trade-off measures one estimator run per configuration; a
-        // spectral run is several (docs/physics.md, "Spectra").
-        return Err(super::usage(format!(
-            "{}: a spectral scene (or a sensor with a spectral response) is not supported by tradeoff yet: each band is its own run; measure one band's grey scene, or use `radsense run` with bands",
-            a.scene.display()
-        )));
-    }
     for w in &scene.warnings {
         eprintln!("radsense: warning: {w}");
     }
+    // A spectral scene: every band loaded once, each configuration run on
+    // all of them and measured on the channels (docs/tradeoff.md).
+    let mut bands = Vec::new();
+    if scene.is_spectral() && scene.bands.len() > 1 {
+        let (st, nt) = (read_text(&a.scene)?, read_text(&a.sensors)?);
+        let (sn, nn) = (
+            a.scene.display().to_string(),
+            a.sensors.display().to_string(),
+        );
+        for b in 1..scene.bands.len() {
+            bands.push(load_texts_band(&st, &sn, &nt, &nn, b)?);
+        }
+    }
+    let subject = if scene.is_spectral() {
+        bands.insert(0, scene);
+        Subject::Bands(&mut bands)
+    } else {
+        Subject::Grey(&mut scene)
+    };
     if let Some(r) = &reference {
-        for g in &scene.sensors {
-            if r.group(&g.name, g.bins()).is_none() {
+        let names: Vec<String> = match &subject {
+            Subject::Grey(s) => s.sensors.iter().map(|g| g.name.clone()).collect(),
+            Subject::Bands(b) => b[0].sensors.iter().map(|g| g.name.clone()).collect(),
+        };
+        for (gi, name) in names.iter().enumerate() {
+            if r.group(name, &subject.keys(gi)).is_none() {
                 return Err(usage(format!(
-                    "{}: no value for every bin of sensor {:?}",
+                    "{}: no value for every bin (and channel) of sensor {:?}",
                     a.reference
                         .as_deref()
                         .unwrap_or(std::path::Path::new(""))
                         .display(),
-                    g.name
+                    name
                 )));
             }
         }
@@ -97,7 +113,7 @@ pub(super) fn cmd_tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
     let quiet = a.quiet;
     let trades = pool.install(|| {
         tradeoff::tradeoff(
-            &mut scene,
+            subject,
             &configs,
             a.time,
             reference.as_ref(),

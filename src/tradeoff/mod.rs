@@ -22,9 +22,53 @@ pub use reference::{read_reference, Reference};
 use crate::estimator::{Heuristic, Strategies};
 use crate::math::sampler::SamplerKind;
 use crate::output;
+use crate::output::channels::channel_rows;
 use crate::run::{self, Settings, Stop};
 use crate::scene::Scene;
+use crate::spectral_run::{band_labels, band_rows, channels_of, each_band};
 use std::io::{self, Write};
+
+/// What a trade runs on: a grey scene, or every band of a spectral one
+/// (loaded once, band 0 first: each configuration runs all of them, as
+/// `radsense run` does, and is measured on the channels).
+pub enum Subject<'a> {
+    /// A grey scene.
+    Grey(&'a mut Scene),
+    /// The scenes of a spectral scene's bands.
+    Bands(&'a mut [Scene]),
+}
+
+impl Subject<'_> {
+    fn scenes(&mut self) -> &mut [Scene] {
+        match self {
+            Subject::Grey(s) => std::slice::from_mut(&mut **s),
+            Subject::Bands(b) => b,
+        }
+    }
+
+    fn first(&self) -> &Scene {
+        match self {
+            Subject::Grey(s) => s,
+            Subject::Bands(b) => &b[0],
+        }
+    }
+
+    /// The (bin, channel) of every row of group `g`, in row order (the
+    /// channel `""` where a grey scene has none).
+    pub fn keys(&self, g: usize) -> Vec<(u32, String)> {
+        let scene = self.first();
+        let bins = scene.sensors.get(g).map_or(0, |s| s.bins());
+        match self {
+            Subject::Grey(_) => (0..bins).map(|b| (b, String::new())).collect(),
+            Subject::Bands(_) => {
+                let channels = channels_of(scene);
+                (0..bins)
+                    .flat_map(|b| channels[g].iter().map(move |c| (b, c.label.clone())))
+                    .collect()
+            }
+        }
+    }
+}
 
 /// One configuration of the trade.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -123,17 +167,34 @@ pub const FIRST_SPP: u64 = 32;
 /// Largest iteration count tried (a guard for trivially fast groups).
 pub const MAX_SPP: u64 = 1 << 26;
 
-/// Per-bin values and standard errors of group 0 of `scene` (a scene of
-/// one group) under `config`; `None` if unreachable.
-fn measure(scene: &Scene, config: &Config, seed: u64, spp: u64) -> (Option<Values>, f64) {
+/// Per-row values and standard errors of group 0 of `scenes` (scenes of
+/// one group: a grey scene, or every band) under `config`; `None` if
+/// unreachable.
+fn measure(scenes: &[Scene], config: &Config, seed: u64, spp: u64) -> (Option<Values>, f64) {
     let settings = config.settings(seed, spp);
-    let result = run::run(scene, &settings, &mut |_, _| {});
-    let rows = output::rows(scene, &result);
-    let values: Option<Values> = rows
-        .iter()
-        .map(|r| Some((r.value?, r.std_error?, r.flagged())))
-        .collect();
-    (values, result.time_s)
+    let values = |rows: &[output::Row]| -> Option<Values> {
+        rows.iter()
+            .map(|r| Some((r.value?, r.std_error?, r.flagged())))
+            .collect()
+    };
+    if let [scene] = scenes {
+        if !scene.is_spectral() {
+            let result = run::run(scene, &settings, &mut |_, _| {});
+            return (values(&output::rows(scene, &result)), result.time_s);
+        }
+    }
+    let bands = each_band(scenes.len(), &settings, &mut |b, s| {
+        let r = run::run(&scenes[b], s, &mut |_, _| {});
+        let rows = band_rows(&scenes[b], &r);
+        Ok((r, rows))
+    });
+    let Ok((result, bands, _)) = bands else {
+        return (None, 0.0);
+    };
+    let first = &scenes[0];
+    let channels = channels_of(first);
+    let rows = channel_rows(first, &channels, &bands, &band_labels(first));
+    (values(&rows), result.time_s)
 }
 
 /// RMS of (value − ref)/ref and of σ/|ref| over the bins with ref ≠ 0.
@@ -167,17 +228,35 @@ pub struct GroupTrade {
 /// configuration at budgets doubling while the next run is predicted to
 /// take at most `time` seconds. `progress` gets one line per run.
 pub fn tradeoff(
-    scene: &mut Scene,
+    mut subject: Subject<'_>,
     configs: &[Config],
     time: f64,
     reference: Option<&Reference>,
     seed: u64,
     progress: &mut dyn FnMut(String),
 ) -> Vec<GroupTrade> {
-    let groups = std::mem::take(&mut scene.sensors);
+    let keys: Vec<Vec<(u32, String)>> = (0..subject.first().sensors.len())
+        .map(|g| subject.keys(g))
+        .collect();
+    // Every band's groups and responses, swapped in one group at a time.
+    let saved: Vec<_> = subject
+        .scenes()
+        .iter_mut()
+        .map(|s| {
+            (
+                std::mem::take(&mut s.sensors),
+                std::mem::take(&mut s.responses),
+            )
+        })
+        .collect();
+    let groups = saved[0].0.clone();
     let mut out = Vec::new();
-    for g in groups.iter() {
-        scene.sensors = vec![g.clone()];
+    for (gi, g) in groups.iter().enumerate() {
+        for (s, (sensors, responses)) in subject.scenes().iter_mut().zip(&saved) {
+            s.sensors = vec![sensors[gi].clone()];
+            s.responses = responses.get(gi).cloned().into_iter().collect();
+        }
+        let scene = &*subject.scenes();
         // Runs first, then the reference (a long run of the best needs the
         // runs to know the best).
         let mut runs: Vec<Run> = Vec::new();
@@ -198,7 +277,7 @@ pub fn tradeoff(
                 spp *= 2;
             }
         }
-        let (refvals, said) = match reference.and_then(|r| r.group(&g.name, g.bins())) {
+        let (refvals, said) = match reference.and_then(|r| r.group(&g.name, &keys[gi])) {
             Some(v) => (v, "the given reference file".to_string()),
             None => {
                 // The configuration with the lowest σ_rel² t at its
@@ -251,7 +330,10 @@ pub fn tradeoff(
             unreachable,
         });
     }
-    scene.sensors = groups;
+    for (s, (sensors, responses)) in subject.scenes().iter_mut().zip(saved) {
+        s.sensors = sensors;
+        s.responses = responses;
+    }
     out
 }
 

@@ -6,25 +6,33 @@ use crate::scene::InputError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Reference values by (sensor, bin).
+/// Reference values by (sensor, bin, channel); the channel is `""` for a
+/// measurement without one.
 #[derive(Clone, Debug, Default)]
 pub struct Reference {
-    values: BTreeMap<(String, u32), f64>,
+    values: BTreeMap<(String, u32, String), f64>,
 }
 
 impl Reference {
-    /// The values of every bin of group `sensor` (of `bins` bins), if the
-    /// reference has them all.
-    pub fn group(&self, sensor: &str, bins: u32) -> Option<Vec<f64>> {
-        (0..bins)
-            .map(|b| self.values.get(&(sensor.to_string(), b)).copied())
+    /// The values of group `sensor` at `keys` ((bin, channel) in the order
+    /// of the group's rows), if the reference has them all.
+    pub fn group(&self, sensor: &str, keys: &[(u32, String)]) -> Option<Vec<f64>> {
+        keys.iter()
+            .map(|(b, c)| {
+                self.values
+                    .get(&(sensor.to_string(), *b, c.clone()))
+                    .copied()
+            })
             .collect()
     }
 
-    /// A reference from (sensor, bin, value) triples.
-    pub fn from_values(values: impl IntoIterator<Item = (String, u32, f64)>) -> Self {
+    /// A reference from (sensor, bin, channel, value).
+    pub fn from_values(values: impl IntoIterator<Item = (String, u32, String, f64)>) -> Self {
         Reference {
-            values: values.into_iter().map(|(s, b, v)| ((s, b), v)).collect(),
+            values: values
+                .into_iter()
+                .map(|(s, b, c, v)| ((s, b, c), v))
+                .collect(),
         }
     }
 }
@@ -63,6 +71,13 @@ pub fn read_reference(path: &Path) -> Result<Reference, InputError> {
             .and_then(|b| b.as_u64())
             .and_then(|b| u32::try_from(b).ok())
             .ok_or_else(|| err(field("bin"), "expected a bin index".into()))?;
+        let channel = match m.get("channel") {
+            None | Some(serde_json::Value::Null) => String::new(),
+            Some(c) => c
+                .as_str()
+                .ok_or_else(|| err(field("channel"), "expected a string".into()))?
+                .to_string(),
+        };
         match m.get("value") {
             Some(serde_json::Value::Null) => {}
             Some(v) => {
@@ -70,7 +85,7 @@ pub fn read_reference(path: &Path) -> Result<Reference, InputError> {
                     .as_f64()
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| err(field("value"), "expected a finite number".into()))?;
-                values.push((sensor.to_string(), bin, v));
+                values.push((sensor.to_string(), bin, channel, v));
             }
             None => return Err(err(field("value"), "missing".into())),
         }

@@ -339,9 +339,6 @@ fn options_a_spectral_run_cannot_take_are_refused() {
             text(&o.stderr)
         );
     }
-    let o = radsense(&["tradeoff", s, "--sensors", n, "-o", d]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
-    assert!(text(&o.stderr).contains("spectral"), "{}", text(&o.stderr));
 }
 
 /// `--estimator auto` on a spectral scene: band 1's pilots choose each

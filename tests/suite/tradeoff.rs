@@ -70,6 +70,77 @@ fn tradeoff_writes_the_csv_and_one_plot_per_sensor() {
     );
 }
 
+/// A spectral scene: every configuration runs all bands and is measured
+/// on the channels, here against the exact values of the two-band furnace
+/// (scenes/analytic/exact.json) given as a reference file with channels.
+/// At each configuration's largest budget the RMS relative error is
+/// within 4 times the RMS relative σ the runs report.
+#[test]
+fn tradeoff_measures_a_spectral_scene_on_its_channels() {
+    let dir = tmp("spectral");
+    let exact: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/analytic/exact.json"),
+        )
+        .expect("exact.json"),
+    )
+    .expect("json");
+    let case = exact["cases"]
+        .as_array()
+        .expect("cases")
+        .iter()
+        .find(|c| c["name"] == "spectral_furnace")
+        .expect("case");
+    let reference = serde_json::json!({ "measurements": case["exact"] });
+    let rpath = tmp("spectral-reference.json");
+    std::fs::write(&rpath, reference.to_string()).expect("reference");
+    let o = radsense(&[
+        "tradeoff",
+        "scenes/analytic/spectral_furnace.json",
+        "--sensors",
+        "sensors/analytic/spectral_furnace.json",
+        "--reference",
+        rpath.to_str().expect("utf-8"),
+        "--time",
+        "0.05",
+        "--estimators",
+        "bdpt,path",
+        "-q",
+        "-o",
+        dir.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("tradeoff.csv")).expect("csv");
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    for sensor in ["meter", "probe", "luminance"] {
+        assert!(dir.join(format!("{sensor}.svg")).exists(), "{sensor}.svg");
+        for e in ["bdpt", "path"] {
+            for m in ["balance", "power"] {
+                for sm in ["sobol", "independent"] {
+                    let last = rows
+                        .iter()
+                        .filter(|r| r[0] == e && r[1] == m && r[2] == sm && r[5] == sensor)
+                        .max_by_key(|r| r[3].parse::<u64>().expect("spp"))
+                        .unwrap_or_else(|| panic!("{sensor} {e} {m} {sm}: no row"));
+                    let (err, sigma): (f64, f64) = (
+                        last[6].parse().expect("rel_error"),
+                        last[7].parse().expect("rel_std_error"),
+                    );
+                    assert!(
+                        sigma > 0.0 && err <= 4.0 * sigma,
+                        "{sensor} {e}/{m}/{sm} at {} spp: rel. error {err} against σ {sigma}",
+                        last[3]
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn tradeoff_names_bad_input() {
     let dir = tmp("bad");
