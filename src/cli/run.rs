@@ -330,9 +330,6 @@ fn check_state_options(a: &RunArgs, shard: Option<Shard>) -> Result<(), Failure>
     Ok(())
 }
 
-/// The note `--estimator auto` adds when every surface is diffuse.
-pub(super) const RADIOSITY_APPLIES: &str = "--estimator auto: every surface is diffuse, so --estimator radiosity also applies: deterministic values with a discretisation error instead of a standard error, often in a fraction of the time (docs/radiosity.md); auto chose among bdpt, path and light";
-
 pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     let settings = settings(&a)?;
     let shard = a
@@ -421,7 +418,9 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             sensors_file: &loaded.sensors_name,
         };
         if crate::radiosity::applies(&loaded.scene, &problem).is_ok() {
-            result.partial_reach.push(RADIOSITY_APPLIES.to_string());
+            result
+                .partial_reach
+                .push(crate::radiosity::AUTO_NOTE.to_string());
         }
         let previews = previews.as_deref().map(|t| (t, &look));
         let out = a.outputs();
@@ -509,7 +508,6 @@ fn run_spectral(
         ("--resume", a.state.resume.is_some()),
         ("--shard", shard.is_some()),
         ("--preview", a.preview.is_some()),
-        ("--plot", a.views.plots()),
     ];
     if let Some((opt, _)) = refused.iter().find(|(_, on)| *on) {
         return Err(usage(format!(
@@ -523,6 +521,8 @@ fn run_spectral(
     };
     let base = sensors.parent().unwrap_or(Path::new(""));
     outputs::check(a.output.as_deref(), &loaded.scene, base, None)?;
+    // --plot and --image-dir checked before anything runs.
+    a.views.check(&loaded.scene)?;
     if a.estimator == EstimatorArg::Radiosity {
         // One solve per band (docs/radiosity.md, "Spectral scenes").
         let files = super::spectral::BandFiles::read(

@@ -151,7 +151,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         if crate::radiosity::applies(&run.scene, &problem).is_ok() {
             run.result
                 .partial_reach
-                .push(super::run::RADIOSITY_APPLIES.to_string());
+                .push(crate::radiosity::AUTO_NOTE.to_string());
         }
     }
     let rows = pool.install(|| run.rows());
@@ -164,8 +164,9 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     }
     let base = outputs.sensors.and_then(Path::parent);
     let dest = outputs.views.images(base.unwrap_or(Path::new("")));
-    let written = image::write_channel_images(&run.scene, &run.channels, &rows, dest)
+    let mut written = image::write_channel_images(&run.scene, &run.channels, &rows, dest)
         .map_err(|message| Failure { code: 1, message })?;
+    written.extend(outputs.views.write_channel_plots(&run.scene, &rows)?);
     for p in written.iter().filter(|_| !outputs.quiet) {
         eprintln!("wrote {}", p.display());
     }

@@ -59,11 +59,6 @@ fn existing_dir(flag: &str, dir: &Path) -> Result<(), Failure> {
 }
 
 impl ViewArgs {
-    /// Whether `--plot` was given.
-    pub(super) fn plots(&self) -> bool {
-        self.plot.is_some()
-    }
-
     /// Whether any of these options is given.
     pub(super) fn any(&self) -> bool {
         self.plot.is_some()
@@ -109,6 +104,19 @@ impl ViewArgs {
         match &self.image_dir {
             Some(dir) => ImageDest::Dir(dir),
             None => ImageDest::SensorFile(base),
+        }
+    }
+
+    /// Writes the plots of a spectral run's channels, if asked for.
+    pub(super) fn write_channel_plots(
+        &self,
+        scene: &Scene,
+        rows: &[Row],
+    ) -> Result<Vec<PathBuf>, Failure> {
+        match &self.plot {
+            Some(dir) => plot::write_channel_plots(scene, rows, dir)
+                .map_err(|message| Failure { code: 1, message }),
+            None => Ok(Vec::new()),
         }
     }
 

@@ -13,6 +13,7 @@
 //! the bottom, and u × v points toward the viewer.
 
 use super::false_color;
+use super::Row;
 use crate::geometry::Shape;
 use crate::run::RunResult;
 use crate::scene::Scene;
@@ -275,6 +276,98 @@ pub fn grids<'a>(scene: &'a Scene, result: &RunResult) -> Vec<(usize, Grid<'a>)>
         ));
     }
     out
+}
+
+/// A grid whose name and unit it owns: one channel of a spectral run's
+/// patch grid.
+pub struct ChannelGrid {
+    /// `<sensor> (<channel>)`: the title.
+    pub name: String,
+    /// `<sensor>-<channel>`: the file name's stem (made safe when written).
+    pub file: String,
+    /// The channel's unit.
+    pub unit: String,
+    /// The layout and values.
+    pub grid: Grid<'static>,
+}
+
+/// The patch grids of a spectral run, one per grid sensor and channel,
+/// from its rows (the channels: weighted sums of the bands). A channel
+/// that has a bin without a value is left out, as an unreachable group is
+/// by [`grids`].
+pub fn channel_grids(scene: &Scene, rows: &[Row]) -> Vec<ChannelGrid> {
+    let mut out = Vec::new();
+    for g in &scene.sensors {
+        let SensorKind::Patches(p) = &g.kind else {
+            continue;
+        };
+        let PatchLayout::Grid { rect, nu, nv, .. } = &p.layout else {
+            continue;
+        };
+        let Shape::Rectangle { u, v, .. } = rect else {
+            continue;
+        };
+        let mine: Vec<&Row> = rows.iter().filter(|r| r.sensor == g.name).collect();
+        let mut channels: Vec<Option<&str>> = Vec::new();
+        for r in &mine {
+            if !channels.contains(&r.channel) {
+                channels.push(r.channel);
+            }
+        }
+        for c in channels {
+            let cells: Vec<&&Row> = mine.iter().filter(|r| r.channel == c).collect();
+            let Some(values) = cells.iter().map(|r| r.value).collect::<Option<Vec<f64>>>() else {
+                continue;
+            };
+            if values.len() != g.bins() as usize {
+                continue;
+            }
+            out.push(ChannelGrid {
+                name: match c {
+                    Some(c) => format!("{} ({c})", g.name),
+                    None => g.name.clone(),
+                },
+                file: match c {
+                    Some(c) => format!("{}-{c}", g.name),
+                    None => g.name.clone(),
+                },
+                unit: cells.first().map_or(String::new(), |r| r.unit.to_string()),
+                grid: Grid {
+                    name: "",
+                    unit: "",
+                    nu: *nu as usize,
+                    nv: *nv as usize,
+                    size: [2.0 * u.length(), 2.0 * v.length()],
+                    values,
+                    errors: cells.iter().map(|r| r.std_error.unwrap_or(0.0)).collect(),
+                },
+            });
+        }
+    }
+    out
+}
+
+/// Writes `dir/<sensor>-<channel>.svg` (made safe) for every channel of
+/// every patch grid of a spectral run's rows; returns the files written.
+pub fn write_channel_plots(
+    scene: &Scene,
+    rows: &[Row],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let mut written = Vec::new();
+    for c in channel_grids(scene, rows) {
+        let grid = Grid {
+            name: &c.name,
+            unit: &c.unit,
+            ..c.grid.clone()
+        };
+        let doc = svg(&grid)?;
+        let path = dir.join(format!("{}.svg", super::preview::safe_name(&c.file)));
+        super::file::write_atomically(&path, doc.as_bytes())
+            .map_err(|e| format!("--plot: {}: cannot write plot: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 /// Whether the scene has a patch grid to plot (checked before the run).

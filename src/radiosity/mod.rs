@@ -139,6 +139,10 @@ pub fn default_max_element(scene: &Scene) -> f64 {
     2.0 * scene.lights.radius / 1.001 / 8.0
 }
 
+/// The note `--estimator auto` adds when every surface is diffuse
+/// ([`applies`]).
+pub const AUTO_NOTE: &str = "--estimator auto: every surface is diffuse, so --estimator radiosity also applies: deterministic values with a discretisation error instead of a standard error, often in a fraction of the time (docs/radiosity.md); auto chose among bdpt, path and light";
+
 /// Whether `--estimator radiosity` can solve the scene: every surface
 /// diffuse and uniform (the check [`run`] makes before meshing; every
 /// sensor type is answerable, inside spheres too).

@@ -323,10 +323,10 @@ fn options_a_spectral_run_cannot_take_are_refused() {
         "sensors/analytic/spectral_furnace.json",
     );
     let dir = fresh_dir("spectral-refused");
-    let d = dir.to_str().expect("utf8");
+    let state = format!("{}/c.state", dir.to_str().expect("utf8"));
     for (extra, named) in [
-        (vec!["--checkpoint", "c.state"], "--checkpoint"),
-        (vec!["--plot", d], "--plot"),
+        (vec!["--checkpoint", state.as_str()], "--checkpoint"),
+        (vec!["--resume", state.as_str()], "--resume"),
         (vec!["--preview", "p.png"], "--preview"),
     ] {
         let mut args = vec!["run", s, "--sensors", n, "--spp", "16"];
@@ -339,6 +339,10 @@ fn options_a_spectral_run_cannot_take_are_refused() {
             text(&o.stderr)
         );
     }
+    assert!(
+        !std::path::Path::new(&state).exists(),
+        "a refused run wrote {state}"
+    );
 }
 
 /// `--estimator auto` on a spectral scene: band 1's pilots choose each
@@ -395,5 +399,44 @@ fn auto_chooses_on_the_first_band_for_every_band() {
             d <= 4.0 * s && d <= 0.02 * want,
             "{sensor} {channel}: {x} ± {s}, exact {want}"
         );
+    }
+}
+
+/// `--plot` on a spectral scene: one map per patch grid and channel,
+/// `<sensor>-<channel>.svg`, in the channel's unit; a plot directory that
+/// does not exist is refused before the run.
+#[test]
+fn plots_of_every_channel_of_a_patch_grid() {
+    let dir = fresh_dir("spectral-plots");
+    let d = dir.to_str().expect("utf8");
+    let args = |plot: &str| {
+        vec![
+            "run".to_string(),
+            "scenes/spectral_room.json".into(),
+            "--sensors".into(),
+            "sensors/spectral_room.json".into(),
+            "--spp".into(),
+            "64".into(),
+            "-q".into(),
+            "-o".into(),
+            format!("{d}/out.json"),
+            "--plot".into(),
+            plot.to_string(),
+        ]
+    };
+    let missing = format!("{d}/no-such-dir");
+    let a: Vec<String> = args(&missing);
+    let o = radsense(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(!dir.join("out.json").exists());
+    let a: Vec<String> = args(d);
+    let o = radsense(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let lux = std::fs::read_to_string(dir.join("floor_lux-V.svg")).expect("lux plot");
+    assert!(lux.starts_with("<svg") && lux.contains("lx") && lux.contains("floor_lux (V)"));
+    for band in ["380-430 nm", "730-780 nm"] {
+        let svg = std::fs::read_to_string(dir.join(format!("floor_bands-{band}.svg")))
+            .unwrap_or_else(|e| panic!("{band}: {e}"));
+        assert!(svg.contains("W m^-2 nm^-1"), "{band}: no unit");
     }
 }
