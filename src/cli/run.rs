@@ -507,7 +507,6 @@ fn run_spectral(
         ("--checkpoint", a.state.checkpoint.is_some()),
         ("--resume", a.state.resume.is_some()),
         ("--shard", shard.is_some()),
-        ("--preview", a.preview.is_some()),
     ];
     if let Some((opt, _)) = refused.iter().find(|(_, on)| *on) {
         return Err(usage(format!(
@@ -520,9 +519,20 @@ fn run_spectral(
         ));
     };
     let base = sensors.parent().unwrap_or(Path::new(""));
-    outputs::check(a.output.as_deref(), &loaded.scene, base, None)?;
-    // --plot and --image-dir checked before anything runs.
-    a.views.check(&loaded.scene)?;
+    let previews = a
+        .preview
+        .as_deref()
+        .map(|p| preview::plan(&loaded.scene, p))
+        .transpose()
+        .map_err(usage)?;
+    outputs::check(
+        a.output.as_deref(),
+        &loaded.scene,
+        base,
+        previews.as_deref(),
+    )?;
+    // --plot, --image-dir and the previews' look checked before anything runs.
+    let look = a.views.check(&loaded.scene)?;
     if a.estimator == EstimatorArg::Radiosity {
         // One solve per band (docs/radiosity.md, "Spectral scenes").
         let files = super::spectral::BandFiles::read(
@@ -541,5 +551,6 @@ fn run_spectral(
         threads: a.threads,
         max_memory: a.max_memory,
         auto: a.estimator == EstimatorArg::Auto,
+        previews: previews.map(|t| (t, look)),
     })
 }

@@ -6,7 +6,7 @@
 use super::progress;
 use super::results::{write_vector, Loaded, Outputs};
 use super::{pool, Failure};
-use crate::output::image;
+use crate::output::{image, preview};
 use crate::run::Settings;
 use crate::scene::load::{load_texts_band, read_text};
 use crate::spectral_run::{run_bands, AutoBands, SpectralError};
@@ -30,6 +30,8 @@ pub(super) struct Request<'a> {
     /// `--estimator auto`: band 1's pilots choose each group's estimator,
     /// and every band runs with those choices.
     pub(super) auto: bool,
+    /// `--preview`: the planned files and their look.
+    pub(super) previews: Option<(Vec<preview::Target>, preview::Look)>,
 }
 
 /// The scene and sensor texts, read once, from which the bands beyond the
@@ -85,6 +87,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         threads,
         max_memory,
         auto,
+        previews,
     } = req;
     let Loaded {
         scene,
@@ -167,6 +170,14 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     let mut written = image::write_channel_images(&run.scene, &run.channels, &rows, dest)
         .map_err(|message| Failure { code: 1, message })?;
     written.extend(outputs.views.write_channel_plots(&run.scene, &rows)?);
+    if let Some((targets, look)) = &previews {
+        let done = preview::write_channel_previews(&run.scene, &rows, targets, look)
+            .map_err(|message| Failure { code: 1, message })?;
+        for (name, why) in &done.skipped {
+            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
+        }
+        written.extend(done.paths);
+    }
     for p in written.iter().filter(|_| !outputs.quiet) {
         eprintln!("wrote {}", p.display());
     }

@@ -7,7 +7,6 @@
 //! drawn with the public-domain 8 × 8 bitmap font of the `font8x8` crate,
 //! so the PNG needs no font on the machine.
 
-use crate::sensor::Unit;
 use font8x8::legacy::BASIC_LEGACY;
 use plotters::style::colors::colormaps::ViridisRGB;
 
@@ -60,11 +59,6 @@ pub fn label(v: f64) -> String {
     }
 }
 
-/// The unit as the legend writes it (ASCII: the font has no superscripts).
-fn unit_text(u: Unit) -> &'static str {
-    u.symbol()
-}
-
 /// A canvas with a white background.
 struct Canvas {
     w: u32,
@@ -103,8 +97,9 @@ impl Canvas {
 
 /// The false-colour picture of a `width` × `height` camera image with
 /// pixel `values` (row-major from the top-left) on the scale 0 … `white`
-/// in `unit`, with the legend to the right of the image.
-pub fn render(values: &[f64], width: u32, height: u32, white: f64, unit: Unit) -> Rgb {
+/// in `unit` (its symbol, ASCII as the legend's font: `W m^-2 sr^-1`, `lx`),
+/// with the legend to the right of the image.
+pub fn render(values: &[f64], width: u32, height: u32, white: f64, unit: &str) -> Rgb {
     let s = if height >= 256 { 2 } else { 1 };
     let pad = 6 * s;
     let bar = 12 * s;
@@ -112,7 +107,6 @@ pub fn render(values: &[f64], width: u32, height: u32, white: f64, unit: Unit) -
         .map(|k| label(white.max(0.0) * k as f64 / LEGEND_STEPS as f64))
         .collect();
     let label_chars = labels.iter().map(|l| l.len()).max().unwrap_or(1) as u32;
-    let unit = unit_text(unit);
     let panel =
         (pad + bar + 4 * s + label_chars * 8 * s + pad).max(unit.len() as u32 * 8 * s + 2 * pad);
     let min_h = pad + 8 * s + 2 * pad + (LEGEND_STEPS + 1) * 12 * s + pad;
@@ -160,6 +154,7 @@ pub fn render(values: &[f64], width: u32, height: u32, white: f64, unit: Unit) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sensor::Unit;
 
     #[test]
     fn colors_run_from_dark_violet_to_yellow_and_clip() {
@@ -189,7 +184,7 @@ mod tests {
     #[test]
     fn legend_sits_beside_the_image() {
         let values: Vec<f64> = (0..16 * 8).map(|k| (k % 16) as f64).collect();
-        let img = render(&values, 16, 8, 15.0, Unit::Radiance);
+        let img = render(&values, 16, 8, 15.0, Unit::Radiance.symbol());
         assert!(img.width > 16 + 12 * 8 && img.height >= 8);
         assert_eq!(img.rgb.len(), 3 * (img.width * img.height) as usize);
         let at = |x: u32, y: u32| {

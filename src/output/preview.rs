@@ -11,6 +11,7 @@
 //! ([`super::false_color`]). The measurement vector and the EXR output
 //! ([`super::image`]) keep the values themselves.
 
+use super::Row;
 use crate::run::RunResult;
 use crate::scene::Scene;
 use crate::sensor::SensorKind;
@@ -253,7 +254,8 @@ pub fn write_previews(
         let values: Vec<f64> = (0..g.bins() as usize).map(|i| r.tally.mean(i)).collect();
         let white = look.white(&values, &scene.pixels_seeing_emitters(c));
         let png = if look.false_color {
-            let img = super::false_color::render(&values, c.width, c.height, white, g.unit);
+            let img =
+                super::false_color::render(&values, c.width, c.height, white, g.unit.symbol());
             encode_rgb_png(img.width, img.height, &img.rgb)
         } else {
             let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
@@ -262,8 +264,95 @@ pub fn write_previews(
         .map_err(|e| format!("{}: {e}", t.path.display()))?;
         files.push((t.path.clone(), png));
     }
-    // All temporaries first, then all renames: every preview or none
-    // (a failed temporary removes the ones before it when they drop).
+    commit(files, done)
+}
+
+/// Linear sRGB (D65 white) from CIE 1931 XYZ: the matrix of IEC 61966-2-1.
+pub fn xyz_to_linear_srgb([x, y, z]: [f64; 3]) -> [f64; 3] {
+    [
+        3.2406 * x - 1.5372 * y - 0.4986 * z,
+        -0.9689 * x + 1.8758 * y + 0.0415 * z,
+        0.0557 * x - 0.2040 * y + 1.0570 * z,
+    ]
+}
+
+/// Why a camera of several channels other than X, Y, Z has no preview.
+pub const NO_SINGLE_IMAGE: &str = "its channels are neither one value nor X, Y, Z (give the camera a cie1931_xyz or photopic response for a preview; its EXR has every channel)";
+
+/// Writes the previews of a spectral run's cameras from its rows (the
+/// channels): a camera whose channels are X, Y, Z in colour (linear sRGB
+/// from XYZ, the white point from Y, then the sRGB curve), one with a
+/// single channel as a grey run's camera; any other is skipped, with the
+/// reason. Every file or none, as [`write_previews`].
+pub fn write_channel_previews(
+    scene: &Scene,
+    rows: &[Row],
+    targets: &[Target],
+    look: &Look,
+) -> Result<Written, String> {
+    let mut done = Written::default();
+    let mut files = Vec::new();
+    for t in targets {
+        let g = &scene.sensors[t.group];
+        let SensorKind::Camera(c) = &g.kind else {
+            continue;
+        };
+        // Per channel, its values in bin order (rows are bin-major).
+        let mut channels: Vec<(Option<&str>, Vec<f64>, &str)> = Vec::new();
+        let mut unreachable = None;
+        for r in rows.iter().filter(|r| r.sensor == g.name) {
+            unreachable = unreachable.or(r.unreachable);
+            match channels.iter_mut().find(|(ch, _, _)| *ch == r.channel) {
+                Some((_, v, _)) => v.push(r.value.unwrap_or(0.0)),
+                None => channels.push((r.channel, vec![r.value.unwrap_or(0.0)], r.unit)),
+            }
+        }
+        if let Some(why) = unreachable {
+            done.skipped.push((g.name.clone(), why));
+            continue;
+        }
+        let emitters = scene.pixels_seeing_emitters(c);
+        let of = |name: &str| channels.iter().find(|(ch, _, _)| *ch == Some(name));
+        let png = match (channels.as_slice(), of("X"), of("Y"), of("Z")) {
+            (_, Some(x), Some(y), Some(z)) if channels.len() == 3 => {
+                let white = look.white(&y.1, &emitters);
+                if look.false_color {
+                    let img = super::false_color::render(&y.1, c.width, c.height, white, y.2);
+                    encode_rgb_png(img.width, img.height, &img.rgb)
+                } else {
+                    let mut rgb = Vec::with_capacity(3 * y.1.len());
+                    for k in 0..y.1.len() {
+                        for v in xyz_to_linear_srgb([x.1[k], y.1[k], z.1[k]]) {
+                            rgb.push(tone(v, white));
+                        }
+                    }
+                    encode_rgb_png(c.width, c.height, &rgb)
+                }
+            }
+            ([(_, values, unit)], ..) => {
+                let white = look.white(values, &emitters);
+                if look.false_color {
+                    let img = super::false_color::render(values, c.width, c.height, white, unit);
+                    encode_rgb_png(img.width, img.height, &img.rgb)
+                } else {
+                    let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
+                    encode_png(c.width, c.height, &grey)
+                }
+            }
+            _ => {
+                done.skipped.push((g.name.clone(), NO_SINGLE_IMAGE));
+                continue;
+            }
+        }
+        .map_err(|e| format!("{}: {e}", t.path.display()))?;
+        files.push((t.path.clone(), png));
+    }
+    commit(files, done)
+}
+
+/// Stage every file, then rename them all: every preview or none (a
+/// failed temporary removes the ones before it when they drop).
+fn commit(files: Vec<(PathBuf, Vec<u8>)>, mut done: Written) -> Result<Written, String> {
     let mut staged = Vec::new();
     for (p, bytes) in &files {
         let s = super::file::stage(p, bytes)
@@ -350,6 +439,16 @@ mod tests {
             false_color: false,
         };
         assert_eq!(fixed.white(&v, &lamp), 32.0);
+    }
+
+    /// The D65 white (X, Y, Z) = (0.95047, 1, 1.08883) is sRGB white,
+    /// and the sRGB primaries' XYZ columns come back as the primaries.
+    #[test]
+    fn xyz_of_d65_white_and_primaries_are_srgb() {
+        let w = xyz_to_linear_srgb([0.95047, 1.0, 1.08883]);
+        assert!(w.iter().all(|c| (c - 1.0).abs() < 1e-3), "{w:?}");
+        let red = xyz_to_linear_srgb([0.4124, 0.2126, 0.0193]);
+        assert!((red[0] - 1.0).abs() < 1e-3 && red[1].abs() < 1e-3 && red[2].abs() < 1e-3);
     }
 
     #[test]

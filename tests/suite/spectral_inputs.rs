@@ -327,7 +327,6 @@ fn options_a_spectral_run_cannot_take_are_refused() {
     for (extra, named) in [
         (vec!["--checkpoint", state.as_str()], "--checkpoint"),
         (vec!["--resume", state.as_str()], "--resume"),
-        (vec!["--preview", "p.png"], "--preview"),
     ] {
         let mut args = vec!["run", s, "--sensors", n, "--spp", "16"];
         args.extend(extra);
@@ -439,4 +438,104 @@ fn plots_of_every_channel_of_a_patch_grid() {
             .unwrap_or_else(|e| panic!("{band}: {e}"));
         assert!(svg.contains("W m^-2 nm^-1"), "{band}: no unit");
     }
+}
+
+/// `--preview` on a spectral scene: a camera with a `cie1931_xyz`
+/// response in colour (each pixel the sRGB of its X, Y, Z rows, the white
+/// point from Y), a photopic one in grey, one with `bands` skipped with
+/// the reason; a camera-less scene is refused before the run.
+#[test]
+fn previews_of_xyz_photopic_and_band_cameras() {
+    use radsense::output::preview::{tone, xyz_to_linear_srgb};
+    let dir = fresh_dir("spectral-preview");
+    let scene = furnace(
+        Some(json!([[400, 500], [500, 600]])),
+        json!([0.5, 0.8]),
+        json!(1.0),
+    );
+    let cam = |name: &str, response: &str| {
+        json!({"name": name, "type": "thin_lens", "position": [0, 0, 0], "look_at": [0, 0, 1],
+               "up": [0, 1, 0], "fov_deg": 60, "resolution": [6, 4], "response": response})
+    };
+    let sensors = json!({"sensors": [cam("rgb", "cie1931_xyz"), cam("lum", "photopic"), cam("bands", "bands")]});
+    std::fs::write(dir.join("s.json"), scene.to_string()).expect("write");
+    std::fs::write(dir.join("n.json"), sensors.to_string()).expect("write");
+    let (s, n, out, look) = (
+        dir.join("s.json"),
+        dir.join("n.json"),
+        dir.join("out.json"),
+        dir.join("look.png"),
+    );
+    let path = |p: &std::path::Path| p.to_str().expect("utf8").to_string();
+    let o = radsense(&[
+        "run",
+        &path(&s),
+        "--sensors",
+        &path(&n),
+        "--spp",
+        "64",
+        "-q",
+        "-o",
+        &path(&out),
+        "--preview",
+        &path(&look),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("\"bands\" skipped") && text(&o.stderr).contains("cie1931_xyz"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!dir.join("look-bands.png").exists());
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("out")).expect("json");
+    let rows = v["measurements"].as_array().expect("rows");
+    let value = |sensor: &str, channel: &str| -> Vec<f64> {
+        rows.iter()
+            .filter(|r| r["sensor"] == sensor && r["channel"] == channel)
+            .map(|r| r["value"].as_f64().expect("value"))
+            .collect()
+    };
+    let decode = |p: std::path::PathBuf| {
+        let d = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(&p).expect("png"),
+        ));
+        let mut r = d.read_info().expect("info");
+        let mut buf = vec![0; r.output_buffer_size().expect("size")];
+        let info = r.next_frame(&mut buf).expect("frame");
+        buf.truncate(info.buffer_size());
+        (info.color_type, info.width, info.height, buf)
+    };
+    let (x, y, z) = (value("rgb", "X"), value("rgb", "Y"), value("rgb", "Z"));
+    assert_eq!(y.len(), 24);
+    // The white point: the 99.5th percentile of Y (no emitter seen here
+    // is left out: every pixel sees the emitting walls, so all count).
+    let mut sorted = y.clone();
+    sorted.sort_by(f64::total_cmp);
+    let white = sorted[23];
+    let (ct, w, h, rgb) = decode(dir.join("look-rgb.png"));
+    assert_eq!((ct, w, h), (png::ColorType::Rgb, 6, 4));
+    for k in 0..24 {
+        let want: Vec<u8> = xyz_to_linear_srgb([x[k], y[k], z[k]])
+            .iter()
+            .map(|&c| tone(c, white))
+            .collect();
+        assert_eq!(&rgb[3 * k..3 * k + 3], &want[..], "pixel {k}");
+    }
+    let (ct, w, h, grey) = decode(dir.join("look-lum.png"));
+    assert_eq!((ct, w, h), (png::ColorType::Grayscale, 6, 4));
+    assert!(grey.iter().any(|&g| g > 0));
+    // No camera: refused before the run, nothing written.
+    let o = radsense(&[
+        "run",
+        "scenes/analytic/spectral_furnace.json",
+        "--sensors",
+        "sensors/analytic/spectral_furnace.json",
+        "--spp",
+        "16",
+        "--preview",
+        &path(&dir.join("none.png")),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("no camera"), "{}", text(&o.stderr));
 }
