@@ -357,13 +357,7 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         )?;
         return super::radiosity::run(&a.radiosity_request(&loaded));
     }
-    // Checked before the run: no camera is bad input, not a late failure.
-    let previews = a
-        .preview
-        .as_deref()
-        .map(|p| preview::plan(&loaded.scene, p))
-        .transpose()
-        .map_err(usage)?;
+    let previews = plan_previews(&a, &loaded)?;
     let base = a.sensors.as_deref().and_then(Path::parent);
     if shard.is_some() {
         outputs::check_state_files(a.output.as_deref(), a.state.checkpoint.as_deref())?;
@@ -494,6 +488,16 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     interrupted_exit(&result, state_file)
 }
 
+/// The files `--preview` will write, checked before the run: no camera is
+/// bad input, not a late failure.
+fn plan_previews(a: &RunArgs, loaded: &Loaded) -> Result<Option<Vec<preview::Target>>, Failure> {
+    a.preview
+        .as_deref()
+        .map(|p| preview::plan(&loaded.scene, p))
+        .transpose()
+        .map_err(usage)
+}
+
 /// A spectral scene, or sensors with a spectral response: the options it
 /// cannot take are refused before anything runs (docs/physics.md,
 /// "Spectra").
@@ -519,12 +523,7 @@ fn run_spectral(
         ));
     };
     let base = sensors.parent().unwrap_or(Path::new(""));
-    let previews = a
-        .preview
-        .as_deref()
-        .map(|p| preview::plan(&loaded.scene, p))
-        .transpose()
-        .map_err(usage)?;
+    let previews = plan_previews(a, &loaded)?;
     outputs::check(
         a.output.as_deref(),
         &loaded.scene,

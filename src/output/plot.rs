@@ -249,13 +249,7 @@ pub fn svg(grid: &Grid) -> Result<String, String> {
 pub fn grids<'a>(scene: &'a Scene, result: &RunResult) -> Vec<(usize, Grid<'a>)> {
     let mut out = Vec::new();
     for (k, (g, r)) in scene.sensors.iter().zip(&result.groups).enumerate() {
-        let SensorKind::Patches(p) = &g.kind else {
-            continue;
-        };
-        let PatchLayout::Grid { rect, nu, nv, .. } = &p.layout else {
-            continue;
-        };
-        let Shape::Rectangle { u, v, .. } = rect else {
+        let Some((nu, nv, size)) = layout(g) else {
             continue;
         };
         if r.unreachable.is_some() {
@@ -267,15 +261,34 @@ pub fn grids<'a>(scene: &'a Scene, result: &RunResult) -> Vec<(usize, Grid<'a>)>
             Grid {
                 name: &g.name,
                 unit: g.unit.symbol(),
-                nu: *nu as usize,
-                nv: *nv as usize,
-                size: [2.0 * u.length(), 2.0 * v.length()],
+                nu,
+                nv,
+                size,
                 values: (0..bins).map(|b| r.tally.mean(b)).collect(),
                 errors: (0..bins).map(|b| r.tally.std_error(b)).collect(),
             },
         ));
     }
     out
+}
+
+/// A patch grid's cells along u and v and its edge lengths [m]; `None`
+/// for other sensors (whole shapes, per-triangle bins, probes, …).
+fn layout(g: &crate::sensor::SensorGroup) -> Option<(usize, usize, [f64; 2])> {
+    let SensorKind::Patches(p) = &g.kind else {
+        return None;
+    };
+    let PatchLayout::Grid { rect, nu, nv, .. } = &p.layout else {
+        return None;
+    };
+    let Shape::Rectangle { u, v, .. } = rect else {
+        return None;
+    };
+    Some((
+        *nu as usize,
+        *nv as usize,
+        [2.0 * u.length(), 2.0 * v.length()],
+    ))
 }
 
 /// A grid whose name and unit it owns: one channel of a spectral run's
@@ -298,13 +311,7 @@ pub struct ChannelGrid {
 pub fn channel_grids(scene: &Scene, rows: &[Row]) -> Vec<ChannelGrid> {
     let mut out = Vec::new();
     for g in &scene.sensors {
-        let SensorKind::Patches(p) = &g.kind else {
-            continue;
-        };
-        let PatchLayout::Grid { rect, nu, nv, .. } = &p.layout else {
-            continue;
-        };
-        let Shape::Rectangle { u, v, .. } = rect else {
+        let Some((nu, nv, size)) = layout(g) else {
             continue;
         };
         let mine: Vec<&Row> = rows.iter().filter(|r| r.sensor == g.name).collect();
@@ -335,9 +342,9 @@ pub fn channel_grids(scene: &Scene, rows: &[Row]) -> Vec<ChannelGrid> {
                 grid: Grid {
                     name: "",
                     unit: "",
-                    nu: *nu as usize,
-                    nv: *nv as usize,
-                    size: [2.0 * u.length(), 2.0 * v.length()],
+                    nu,
+                    nv,
+                    size,
                     values,
                     errors: cells.iter().map(|r| r.std_error.unwrap_or(0.0)).collect(),
                 },

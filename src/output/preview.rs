@@ -253,18 +253,29 @@ pub fn write_previews(
         }
         let values: Vec<f64> = (0..g.bins() as usize).map(|i| r.tally.mean(i)).collect();
         let white = look.white(&values, &scene.pixels_seeing_emitters(c));
-        let png = if look.false_color {
-            let img =
-                super::false_color::render(&values, c.width, c.height, white, g.unit.symbol());
-            encode_rgb_png(img.width, img.height, &img.rgb)
-        } else {
-            let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
-            encode_png(c.width, c.height, &grey)
-        }
-        .map_err(|e| format!("{}: {e}", t.path.display()))?;
+        let png = one_value(&values, c, white, g.unit.symbol(), look)
+            .map_err(|e| format!("{}: {e}", t.path.display()))?;
         files.push((t.path.clone(), png));
     }
     commit(files, done)
+}
+
+/// The PNG of a camera with one value per pixel: grey, or false colour
+/// with a legend in `unit` when `look` asks for it.
+fn one_value(
+    values: &[f64],
+    c: &crate::sensor::thin_lens::ThinLens,
+    white: f64,
+    unit: &str,
+    look: &Look,
+) -> Result<Vec<u8>, String> {
+    if look.false_color {
+        let img = super::false_color::render(values, c.width, c.height, white, unit);
+        encode_rgb_png(img.width, img.height, &img.rgb)
+    } else {
+        let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
+        encode_png(c.width, c.height, &grey)
+    }
 }
 
 /// Linear sRGB (D65 white) from CIE 1931 XYZ: the matrix of IEC 61966-2-1.
@@ -317,8 +328,7 @@ pub fn write_channel_previews(
             (_, Some(x), Some(y), Some(z)) if channels.len() == 3 => {
                 let white = look.white(&y.1, &emitters);
                 if look.false_color {
-                    let img = super::false_color::render(&y.1, c.width, c.height, white, y.2);
-                    encode_rgb_png(img.width, img.height, &img.rgb)
+                    one_value(&y.1, c, white, y.2, look)
                 } else {
                     let mut rgb = Vec::with_capacity(3 * y.1.len());
                     for k in 0..y.1.len() {
@@ -330,14 +340,7 @@ pub fn write_channel_previews(
                 }
             }
             ([(_, values, unit)], ..) => {
-                let white = look.white(values, &emitters);
-                if look.false_color {
-                    let img = super::false_color::render(values, c.width, c.height, white, unit);
-                    encode_rgb_png(img.width, img.height, &img.rgb)
-                } else {
-                    let grey: Vec<u8> = values.iter().map(|&v| tone(v, white)).collect();
-                    encode_png(c.width, c.height, &grey)
-                }
+                one_value(values, c, look.white(values, &emitters), unit, look)
             }
             _ => {
                 done.skipped.push((g.name.clone(), NO_SINGLE_IMAGE));
