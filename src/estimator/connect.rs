@@ -39,7 +39,25 @@ impl Ctx<'_> {
         if let Some(cell) = self.all_weights {
             let all = &mut *cell.borrow_mut();
             if self.est.only.is_none() && c.s + c.t <= WEIGHED_MAX_VERTICES {
-                mis::reference::weights(self.dens, self.est, c, &mut all.mis, &mut all.out);
+                // By an edge, from the densities the contribution has
+                // evaluated already; a hit re-evaluates its two.
+                match e {
+                    Some((y, z, e)) => mis::reference::weights_edge(
+                        self.dens,
+                        self.est,
+                        c,
+                        y,
+                        z,
+                        e,
+                        &mut all.mis,
+                        &mut all.out,
+                    ),
+                    None => {
+                        mis::reference::weights(self.dens, self.est, c, &mut all.mis, &mut all.out)
+                    }
+                }
+                #[cfg(test)]
+                mis::reference::check_all(self.dens, self.est, c, &all.out);
             } else {
                 all.out.clear();
             }

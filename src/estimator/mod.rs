@@ -538,10 +538,13 @@ mod tests {
                         for it in 0..1000u64 {
                             let bin = (it % bins as u64) as u32;
                             let mut sampler = Sampler::new(&[9, group as u64, it], None);
+                            // Every other pair also records every
+                            // strategy's weight (the share units'
+                            // `weights_edge`, checked by `check_all`).
                             let pair = Pair {
                                 group,
                                 bin,
-                                all_weights: false,
+                                all_weights: it % 2 == 0,
                             };
                             tracer.trace_pair(
                                 pair,

@@ -2,9 +2,9 @@
 //! and summed over every strategy (O(path length)), and, in unit tests, the
 //! check of the recursive weight the estimator uses against it.
 
-use super::{remap0, Connection};
+use super::{remap0, Connection, Edge};
 use crate::bsdf::TransportMode;
-use crate::estimator::vertex::{Densities, Role};
+use crate::estimator::vertex::{Densities, Role, Vertex};
 use crate::estimator::{Estimator, Heuristic};
 
 /// Per-thread buffers for the weight computation (no allocation per path).
@@ -98,34 +98,101 @@ pub fn weights(
     scratch: &mut MisScratch,
     out: &mut Vec<f64>,
 ) {
-    let v = Ratios::of(d, est, c, scratch);
-    let (s, n) = (c.s, c.s + c.t);
-    out.clear();
-    out.resize(n + 1, 0.0);
-    // (p_{s′}/p_s)^β for every valid s′, then normalised.
-    out[s] = 1.0;
-    let mut r = 1.0;
-    for i in s..n {
-        r *= remap0(scratch.pl[i]) / remap0(scratch.pe[i]);
-        if v.valid(&scratch.delta, i + 1) {
-            out[i + 1] = v.pow(r);
-        }
+    Ratios::of(d, est, c, scratch).all(c.s, scratch, out);
+}
+
+/// [`weights`] for a connection by an edge (s ≥ 1, t ≥ 1) without
+/// re-evaluating a density: the four the connection changes are the
+/// edge's, as [`super::weight_edge`] uses them (the worked example of
+/// `mis/mod.rs`: pL[s] = y_pdf·to_z, pL[s+1] = z_pdf_rev·z.g_rev,
+/// pE[s−1] = z_pdf·to_y, pE[s−2] = y_pdf_rev·y.g_rev), the others the
+/// subpaths' stored ones. The same values as [`weights`] to rounding
+/// (unit tests: [`check_all`]); the run's share units use it, so that
+/// recording every strategy's weight costs no BSDF evaluation.
+#[allow(clippy::too_many_arguments)]
+pub fn weights_edge(
+    d: &Densities,
+    est: &Estimator,
+    c: &Connection,
+    y: &Vertex,
+    z: &Vertex,
+    e: &Edge,
+    scratch: &mut MisScratch,
+    out: &mut Vec<f64>,
+) {
+    let (s, t) = (c.s, c.t);
+    debug_assert!(s >= 1 && t >= 1);
+    let v = Ratios::stored(d, est, c, scratch);
+    scratch.pl[s] = e.y_pdf * e.to_z;
+    if t > 1 {
+        scratch.pl[s + 1] = e.z_pdf_rev * z.g_rev;
     }
-    r = 1.0;
-    for i in (0..s).rev() {
-        r *= remap0(scratch.pe[i]) / remap0(scratch.pl[i]);
-        if v.valid(&scratch.delta, i) {
-            out[i] = v.pow(r);
-        }
+    scratch.pe[s - 1] = e.z_pdf * e.to_y;
+    if s > 1 {
+        scratch.pe[s - 2] = e.y_pdf_rev * y.g_rev;
     }
-    let sum: f64 = out.iter().sum();
-    if sum.is_finite() && sum > 0.0 {
-        for w in out.iter_mut() {
-            *w /= sum;
+    v.all(s, scratch, out);
+}
+
+/// Unit tests: compare every strategy's weight `fast` (from
+/// [`weights_edge`]) with the reference [`weights`], into the record of
+/// [`check`].
+#[cfg(test)]
+pub(crate) fn check_all(d: &Densities, est: &Estimator, c: &Connection, fast: &[f64]) {
+    CHECKED.with(|cell| {
+        let (scratch, n, worst) = &mut *cell.borrow_mut();
+        let mut all = Vec::new();
+        weights(d, est, c, scratch, &mut all);
+        let diff = all.iter().zip(fast).map(|(a, b)| (a - b).abs()).fold(
+            if all.len() == fast.len() {
+                0.0
+            } else {
+                f64::INFINITY
+            },
+            f64::max,
+        );
+        *n += 1;
+        *worst = if diff.is_nan() {
+            f64::INFINITY
+        } else {
+            worst.max(diff)
+        };
+    });
+}
+
+impl Ratios<'_> {
+    /// Every strategy's weight from the densities in `scratch`, into
+    /// `out` (see [`weights`]).
+    fn all(&self, s: usize, scratch: &MisScratch, out: &mut Vec<f64>) {
+        let v = self;
+        let n = self.n;
+        out.clear();
+        out.resize(n + 1, 0.0);
+        // (p_{s′}/p_s)^β for every valid s′, then normalised.
+        out[s] = 1.0;
+        let mut r = 1.0;
+        for i in s..n {
+            r *= remap0(scratch.pl[i]) / remap0(scratch.pe[i]);
+            if v.valid(&scratch.delta, i + 1) {
+                out[i + 1] = v.pow(r);
+            }
         }
-    } else {
-        // Over- or underflowed ratios: no share can be told.
-        out.iter_mut().for_each(|w| *w = 0.0);
+        r = 1.0;
+        for i in (0..s).rev() {
+            r *= remap0(scratch.pe[i]) / remap0(scratch.pl[i]);
+            if v.valid(&scratch.delta, i) {
+                out[i] = v.pow(r);
+            }
+        }
+        let sum: f64 = out.iter().sum();
+        if sum.is_finite() && sum > 0.0 {
+            for w in out.iter_mut() {
+                *w /= sum;
+            }
+        } else {
+            // Over- or underflowed ratios: no share can be told.
+            out.iter_mut().for_each(|w| *w = 0.0);
+        }
     }
 }
 
@@ -144,26 +211,10 @@ impl<'e> Ratios<'e> {
     /// the four densities the connection changes recomputed (pbrt 3rd ed.
     /// §16.3.4).
     fn of(d: &Densities, est: &'e Estimator, c: &Connection, scratch: &mut MisScratch) -> Self {
+        let ratios = Self::stored(d, est, c, scratch);
         let (s, t) = (c.s, c.t);
         let n = s + t;
-        let MisScratch { pl, pe, delta, .. } = scratch;
-        pl.clear();
-        pe.clear();
-        delta.clear();
-        for i in 0..n {
-            let v = c.x(i);
-            if i < s {
-                pl.push(v.pdf_fwd);
-                pe.push(v.pdf_rev);
-            } else {
-                pl.push(v.pdf_rev);
-                pe.push(v.pdf_fwd);
-            }
-            delta.push(v.delta);
-        }
-        // Endpoints play their endpoint role whatever subpath made them.
-        delta[0] = false;
-        delta[n - 1] = d.group.delta_direction();
+        let MisScratch { pl, pe, .. } = scratch;
         let role = |i: usize| {
             if i == 0 {
                 Role::LightEnd
@@ -212,6 +263,32 @@ impl<'e> Ratios<'e> {
                 };
             }
         }
+        ratios
+    }
+
+    /// Fill `scratch` with the stored pL, pE and delta flags of the path
+    /// of `c` (before the connection's four changes).
+    fn stored(d: &Densities, est: &'e Estimator, c: &Connection, scratch: &mut MisScratch) -> Self {
+        let (s, t) = (c.s, c.t);
+        let n = s + t;
+        let MisScratch { pl, pe, delta, .. } = scratch;
+        pl.clear();
+        pe.clear();
+        delta.clear();
+        for i in 0..n {
+            let v = c.x(i);
+            if i < s {
+                pl.push(v.pdf_fwd);
+                pe.push(v.pdf_rev);
+            } else {
+                pl.push(v.pdf_rev);
+                pe.push(v.pdf_fwd);
+            }
+            delta.push(v.delta);
+        }
+        // Endpoints play their endpoint role whatever subpath made them.
+        delta[0] = false;
+        delta[n - 1] = d.group.delta_direction();
         Ratios {
             est,
             n,
