@@ -42,13 +42,11 @@ impl Ctx<'_> {
                 // By an edge, from the densities the contribution has
                 // evaluated already; a hit re-evaluates its two.
                 match e {
-                    Some((y, z, e)) => mis::reference::weights_edge(
+                    Some(edge) => mis::reference::weights_edge(
                         self.dens,
                         self.est,
                         c,
-                        y,
-                        z,
-                        e,
+                        edge,
                         &mut all.mis,
                         &mut all.out,
                     ),

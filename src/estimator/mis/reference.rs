@@ -109,14 +109,11 @@ pub fn weights(
 /// subpaths' stored ones. The same values as [`weights`] to rounding
 /// (unit tests: [`check_all`]); the run's share units use it, so that
 /// recording every strategy's weight costs no BSDF evaluation.
-#[allow(clippy::too_many_arguments)]
 pub fn weights_edge(
     d: &Densities,
     est: &Estimator,
     c: &Connection,
-    y: &Vertex,
-    z: &Vertex,
-    e: &Edge,
+    (y, z, e): (&Vertex, &Vertex, &Edge),
     scratch: &mut MisScratch,
     out: &mut Vec<f64>,
 ) {
