@@ -109,24 +109,21 @@ pub fn each_band(
     settings: &Settings,
     visit: &mut dyn FnMut(usize, &Settings) -> Result<BandRun, SpectralError>,
 ) -> Result<Bands, SpectralError> {
-    let mut bands = Vec::with_capacity(count);
-    let mut seeds = Vec::with_capacity(count);
-    let mut result: Option<RunResult> = None;
-    for b in 0..count {
-        let spent = result.as_ref().map_or(0.0, |r| r.time_s);
-        if result.as_ref().is_some_and(|r| r.interrupted) {
+    let count = count.max(1);
+    let s = band_settings(settings, 0, count, 0.0);
+    let mut seeds = vec![s.seed];
+    let (mut result, rows) = visit(0, &s)?;
+    let mut bands = vec![rows];
+    for b in 1..count {
+        if result.interrupted {
             return Err(SpectralError::Interrupted(b - 1, count));
         }
-        let s = band_settings(settings, b, count, spent);
+        let s = band_settings(settings, b, count, result.time_s);
         seeds.push(s.seed);
         let (run, rows) = visit(b, &s)?;
         bands.push(rows);
-        match result.as_mut() {
-            Some(t) => merge_band(t, run),
-            None => result = Some(run),
-        }
+        merge_band(&mut result, run);
     }
-    let result = result.ok_or(SpectralError::Interrupted(0, 0))?;
     Ok((result, bands, seeds))
 }
 
@@ -221,7 +218,8 @@ impl SpectralRun {
 #[derive(Default)]
 pub struct AutoBands {
     chosen: Option<Vec<Choice>>,
-    label: String,
+    /// The first band's label, and the scene's band count.
+    first: (String, usize),
 }
 
 impl AutoBands {
@@ -238,15 +236,19 @@ impl AutoBands {
         }
         let r = run_auto(scene, settings, progress);
         self.chosen = Some(r.auto.clone());
-        self.label = scene.bands.first().map(|b| b.label()).unwrap_or_default();
+        self.first = (
+            scene.bands.first().map(|b| b.label()).unwrap_or_default(),
+            scene.bands.len(),
+        );
         r
     }
 
-    /// The note a run of several bands adds.
-    pub fn note(&self) -> String {
-        format!(
+    /// The note a run of several bands adds (none before a band ran, or
+    /// with one band: then auto is the grey run's).
+    pub fn note(&self) -> Option<String> {
+        (self.chosen.is_some() && self.first.1 > 1).then(|| format!(
             "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
-            self.label
-        )
+            self.first.0
+        ))
     }
 }

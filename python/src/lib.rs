@@ -272,7 +272,6 @@ fn run_scene(
             pool.install(|| {
                 let load = |b: usize| load_texts_band(&st, &sn, &nt, &nn, b);
                 let mut bands = radsense::spectral_run::AutoBands::default();
-                let count = sc.bands.len();
                 let mut run =
                     radsense::spectral_run::run_bands(sc, &s, &load, &mut |_, scene, st| {
                         if auto {
@@ -287,9 +286,7 @@ fn run_scene(
                             "interrupted".to_string()
                         }
                     })?;
-                if auto && count > 1 {
-                    run.result.partial_reach.push(bands.note());
-                }
+                run.result.partial_reach.extend(bands.note());
                 let rows = run.rows();
                 let mut out = Vec::new();
                 let src = Sources {

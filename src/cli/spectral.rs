@@ -144,9 +144,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         }
     };
     if auto {
-        if count > 1 {
-            run.result.partial_reach.push(auto_bands.note());
-        }
+        run.result.partial_reach.extend(auto_bands.note());
         let problem = crate::radiosity::Problem {
             scene_file: &scene_name,
             sensors_file: &sensors_name,

@@ -87,11 +87,8 @@ pub(super) fn cmd_tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         Subject::Grey(&mut scene)
     };
     if let Some(r) = &reference {
-        let names: Vec<String> = match &subject {
-            Subject::Grey(s) => s.sensors.iter().map(|g| g.name.clone()).collect(),
-            Subject::Bands(b) => b[0].sensors.iter().map(|g| g.name.clone()).collect(),
-        };
-        for (gi, name) in names.iter().enumerate() {
+        for (gi, g) in subject.first().sensors.iter().enumerate() {
+            let name = &g.name;
             if r.group(name, &subject.keys(gi)).is_none() {
                 return Err(usage(format!(
                     "{}: no value for every bin (and channel) of sensor {:?}",

@@ -35,6 +35,12 @@ fn key(buf: &mut Vec<u8>, indent: &[u8], name: &str) {
     buf.extend_from_slice(b"\": ");
 }
 
+/// The separator after the previous member, then [`key`].
+fn next_key(buf: &mut Vec<u8>, indent: &[u8], name: &str) {
+    buf.push(b',');
+    key(buf, indent, name);
+}
+
 /// A string as JSON (serde_json's escaping).
 fn string(buf: &mut Vec<u8>, s: &str) -> io::Result<()> {
     serde_json::to_writer(&mut *buf, s).map_err(io::Error::other)
@@ -74,33 +80,25 @@ impl RowWriter {
         buf.push(b'{');
         key(buf, FIELD, "sensor");
         string(buf, r.sensor)?;
-        buf.push(b',');
-        key(buf, FIELD, "bin");
+        next_key(buf, FIELD, "bin");
         uint(buf, u64::from(r.bin))?;
         if let Some(c) = r.channel {
-            buf.push(b',');
-            key(buf, FIELD, "channel");
+            next_key(buf, FIELD, "channel");
             string(buf, c)?;
         }
-        buf.push(b',');
-        key(buf, FIELD, "value");
+        next_key(buf, FIELD, "value");
         opt_float(buf, r.value)?;
-        buf.push(b',');
-        key(buf, FIELD, "std_error");
+        next_key(buf, FIELD, "std_error");
         opt_float(buf, r.std_error)?;
         if let Some(d) = r.discretization_error {
-            buf.push(b',');
-            key(buf, FIELD, "discretization_error");
+            next_key(buf, FIELD, "discretization_error");
             float(buf, d)?;
         }
-        buf.push(b',');
-        key(buf, FIELD, "unit");
+        next_key(buf, FIELD, "unit");
         string(buf, r.unit)?;
-        buf.push(b',');
-        key(buf, FIELD, "samples");
+        next_key(buf, FIELD, "samples");
         uint(buf, r.samples)?;
-        buf.push(b',');
-        key(buf, FIELD, "status");
+        next_key(buf, FIELD, "status");
         string(buf, r.status())?;
         let (text, id) = self.reasons.of_numbered(r);
         if let Some(text) = text {
@@ -109,13 +107,11 @@ impl RowWriter {
                 string(&mut self.reason_json, text)?;
                 self.reason_of = Some(id);
             }
-            buf.push(b',');
-            key(buf, FIELD, "reason");
+            next_key(buf, FIELD, "reason");
             buf.extend_from_slice(&self.reason_json);
         }
         if let Some(v) = &r.verdict {
-            buf.push(b',');
-            key(buf, FIELD, "diagnostics");
+            next_key(buf, FIELD, "diagnostics");
             diagnostics(buf, &v.diagnostics)?;
         }
         buf.extend_from_slice(b"\n    }");
@@ -144,15 +140,12 @@ fn diagnostics(buf: &mut Vec<u8>, d: &Diagnostics) -> io::Result<()> {
         ("max_replicate_z", Some(*max_replicate_z)),
         ("tail_index", *tail_index),
     ] {
-        buf.push(b',');
-        key(buf, DIAGNOSTIC, name);
+        next_key(buf, DIAGNOSTIC, name);
         opt_float(buf, x)?;
     }
-    buf.push(b',');
-    key(buf, DIAGNOSTIC, "replicates");
+    next_key(buf, DIAGNOSTIC, "replicates");
     uint(buf, *replicates as u64)?;
-    buf.push(b',');
-    key(buf, DIAGNOSTIC, "unsampled_share");
+    next_key(buf, DIAGNOSTIC, "unsampled_share");
     float(buf, *unsampled_share)?;
     buf.extend_from_slice(b"\n      }");
     Ok(())

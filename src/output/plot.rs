@@ -362,14 +362,20 @@ pub fn write_channel_plots(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
-    for c in channel_grids(scene, rows) {
+    for ChannelGrid {
+        name,
+        file,
+        unit,
+        grid,
+    } in channel_grids(scene, rows)
+    {
         let grid = Grid {
-            name: &c.name,
-            unit: &c.unit,
-            ..c.grid.clone()
+            name: &name,
+            unit: &unit,
+            ..grid
         };
         let doc = svg(&grid)?;
-        let path = dir.join(format!("{}.svg", super::preview::safe_name(&c.file)));
+        let path = dir.join(format!("{}.svg", super::preview::safe_name(&file)));
         super::file::write_atomically(&path, doc.as_bytes())
             .map_err(|e| format!("--plot: {}: cannot write plot: {e}", path.display()))?;
         written.push(path);

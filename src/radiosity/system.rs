@@ -205,6 +205,69 @@ pub fn form_factors(
 /// reach it (not a sphere's inside).
 type Props = (f64, f64, [f64; 2], [bool; 2]);
 
+/// A value per element and side.
+type PerSide = Vec<[f64; 2]>;
+
+/// The area and reflectance of every unknown (element side) of a level.
+fn per_unknown(n: usize, index: &[[Option<usize>; 2]], elems: &[Props]) -> (Vec<f64>, Vec<f64>) {
+    let (mut area, mut rho) = (vec![0.0; n], vec![0.0; n]);
+    for (ix, &(a, r, ..)) in index.iter().zip(elems) {
+        for k in ix.iter().flatten() {
+            area[*k] = a;
+            rho[*k] = r;
+        }
+    }
+    (area, rho)
+}
+
+/// The quadrature errors of the fine level carried through the
+/// interreflections: δB solves (I − ρF) δB = ρ (ε_H + ε_direct) with the
+/// same G, ε_H = (1/A) Σ_b ε_ab |B_b| from the entries' error estimates
+/// `errors` (every term ≥ 0, so δB bounds the first-order error of B that
+/// the quadrature leaves; the refinement estimate cannot see it, as both
+/// levels share G). By CG, O(n²) per iteration, whatever solved B.
+/// Returns per element side the irradiance error (ε_H + (1/A) Σ G δB) and
+/// the radiosity error δB (ρ ε_direct for a side that is no unknown).
+fn propagated_errors(
+    g: &Packed,
+    errors: &[f32],
+    index: &[[Option<usize>; 2]],
+    props: &[Props],
+    b: &[f64],
+    direct_error: &[f64],
+    memory_limit: u64,
+) -> Result<(PerSide, PerSide), Refused> {
+    let eg = Packed {
+        n: g.n,
+        data: errors.iter().map(|&e| f64::from(e)).collect(),
+    };
+    let eb = eg.matvec(&b.iter().map(|b| b.abs()).collect::<Vec<_>>());
+    drop(eg);
+    let (area, rho) = per_unknown(g.n, index, props);
+    let mut rhs = vec![0.0; g.n];
+    for (i, ix) in index.iter().enumerate() {
+        for k in ix.iter().flatten() {
+            rhs[*k] = rho[*k] * (eb[*k] / area[*k] + direct_error[i]);
+        }
+    }
+    let db = solve(g, &area, &rho, &rhs, Method::Iterative, memory_limit)?.b;
+    let gdb = g.matvec(&db);
+    let mut h_error = Vec::with_capacity(index.len());
+    let mut b_error = Vec::with_capacity(index.len());
+    for (i, (ix, &(a, r, ..))) in index.iter().zip(props).enumerate() {
+        let (mut h, mut be) = ([0.0; 2], [r * direct_error[i]; 2]);
+        for s in 0..2 {
+            if let Some(k) = ix[s] {
+                h[s] = (eb[k] + gdb[k]) / a;
+                be[s] = db[k];
+            }
+        }
+        h_error.push(h);
+        b_error.push(be);
+    }
+    Ok((h_error, b_error))
+}
+
 /// Solve one level: G over the level's sides, per-element direct
 /// irradiance, areas and reflectances.
 fn level(
@@ -216,10 +279,8 @@ fn level(
     method: Method,
     memory_limit: u64,
 ) -> Result<Level, Refused> {
-    let n = g.n;
-    let mut area = vec![0.0; n];
-    let mut rho = vec![0.0; n];
-    let mut e = vec![0.0; n];
+    let (area, rho) = per_unknown(g.n, index, elems);
+    let mut e = vec![0.0; g.n];
     let sums = g.row_sums();
     // The sky over the uncovered part of a side's hemisphere (none inside
     // a sphere, where rounding would leave 1 − Σ F slightly above 0).
@@ -234,8 +295,6 @@ fn level(
         let (a, r, emit, open) = elems[i];
         for s in 0..2 {
             if let Some(k) = ix[s] {
-                area[k] = a;
-                rho[k] = r;
                 e[k] = emit[s] + r * (direct[i][s] + sky(k, a, open[s]));
             }
         }
@@ -271,7 +330,7 @@ fn level(
     Ok(Level {
         b,
         h,
-        unknowns: n,
+        unknowns: g.n,
         solution,
     })
 }
@@ -384,42 +443,15 @@ pub fn solve_with(
         .map(|e| (e.area, e.rho, e.emit, open(e)))
         .collect();
     let fine = level(g, index, &props, &direct, env, method, memory_limit)?;
-    // Quadrature error of each fine side's irradiance: (1/A) Σ_b ε_ab |B_b|.
-    let eg = Packed {
-        n: g.n,
-        data: errors.iter().map(|&e| f64::from(e)).collect(),
-    };
-    let eb = eg.matvec(&fine.solution.b.iter().map(|b| b.abs()).collect::<Vec<_>>());
-    drop(eg);
-    // Those errors and the direct light's, carried through the
-    // interreflections: δB solves (I − ρF) δB = ρ (ε_H + ε_direct) with the
-    // same G (every term ≥ 0, so δB bounds the first-order error of B that
-    // the quadrature leaves; the refinement estimate cannot see it, as both
-    // levels share G). CG, O(n²) per iteration, whatever the solver of B.
-    let n = g.n;
-    let (mut area, mut rho, mut rhs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for (i, (ix, e)) in index.iter().zip(&mesh.elems).enumerate() {
-        for k in ix.iter().flatten() {
-            area[*k] = e.area;
-            rho[*k] = e.rho;
-            rhs[*k] = e.rho * (eb[*k] / e.area + direct_error[i]);
-        }
-    }
-    let db = solve(g, &area, &rho, &rhs, Method::Iterative, memory_limit)?.b;
-    let gdb = g.matvec(&db);
-    let mut h_error = Vec::with_capacity(index.len());
-    let mut b_error = Vec::with_capacity(index.len());
-    for (i, (ix, e)) in index.iter().zip(&mesh.elems).enumerate() {
-        let (mut h, mut b) = ([0.0; 2], [e.rho * direct_error[i]; 2]);
-        for s in 0..2 {
-            if let Some(k) = ix[s] {
-                h[s] = (eb[k] + gdb[k]) / e.area;
-                b[s] = db[k];
-            }
-        }
-        h_error.push(h);
-        b_error.push(b);
-    }
+    let (h_error, b_error) = propagated_errors(
+        g,
+        errors,
+        index,
+        &props,
+        &fine.solution.b,
+        &direct_error,
+        memory_limit,
+    )?;
     // Coarse: direct light aggregates exactly (area-weighted).
     let nc = mesh.coarse_count;
     let mut cprops: Vec<Props> = vec![(0.0, 0.0, [0.0; 2], [true; 2]); nc];

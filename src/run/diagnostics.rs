@@ -125,32 +125,27 @@ impl UnitRecord {
     #[inline]
     pub fn record(&mut self, it: u64, c: &Contribution) {
         let b = c.bin as usize;
-        if self.one {
-            if self.with_shares {
-                self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
+        // A one-iteration unit's samples are its sums (read at `finish`).
+        if !self.one {
+            let tag = it + 1;
+            if self.tag[b] == tag {
+                self.current[b] += c.value;
+            } else {
+                self.close(b);
+                self.tag[b] = tag;
+                self.current[b] = c.value;
             }
-            if let Some(k) = strategy_index(c.s, c.t) {
-                self.hits.push((b * TRACKED + k) as u32);
-                if self.with_shares && !c.weights.is_empty() {
-                    self.delegate(b, c);
-                }
-            }
-            return;
-        }
-        let tag = it + 1;
-        if self.tag[b] == tag {
-            self.current[b] += c.value;
-        } else {
-            self.close(b);
-            self.tag[b] = tag;
-            self.current[b] = c.value;
         }
         if self.with_shares {
             self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
         }
         if let Some(k) = strategy_index(c.s, c.t) {
             let i = b * TRACKED + k;
-            self.counts[i] = self.counts[i].saturating_add(1);
+            if self.one {
+                self.hits.push(i as u32);
+            } else {
+                self.counts[i] = self.counts[i].saturating_add(1);
+            }
             if self.with_shares && !c.weights.is_empty() {
                 self.delegate(b, c);
             }

@@ -46,7 +46,8 @@ impl Subject<'_> {
         }
     }
 
-    fn first(&self) -> &Scene {
+    /// The scene (the first band's, for a spectral one).
+    pub fn first(&self) -> &Scene {
         match self {
             Subject::Grey(s) => s,
             Subject::Bands(b) => &b[0],

@@ -383,7 +383,10 @@ fn spectral_bands_sharing_form_factors_equal_their_own_solves() {
 /// rounding, the diagonal is A²/(4πR²)); between concentric spheres the
 /// outer inside sees the inner sphere over (r₁/r₂)² = 1/4 of its view and
 /// closes to 1, and the inner outside sees only the outer inside, within
-/// the view factors' own error estimates.
+/// the view factors' own error estimates and within fixed bounds about
+/// 2.5 times the largest deviation measured over the cells (the inner
+/// sphere's share and the outer closure 2e-4: bound 5e-4; the inner
+/// sphere's view of the outer 5.2e-4: bound 1e-3).
 #[test]
 fn sphere_insides_close_and_exchange_in_closed_form() {
     use radsense::radiosity::context::Ctx;
@@ -452,21 +455,18 @@ fn sphere_insides_close_and_exchange_in_closed_form() {
         match (shape, side) {
             // The inner sphere's outside: all of its view is the outer inside.
             (0, 0) => {
-                assert!(
-                    (to_outer - 1.0).abs() <= 4.0 * err + 1e-9,
-                    "{to_outer} ± {err}"
-                );
+                let dev = (to_outer - 1.0).abs();
+                assert!(dev <= 4.0 * err + 1e-9 && dev <= 1e-3, "{to_outer} ± {err}");
                 assert_eq!(to_inner, 0.0);
                 seen[0] += 1;
             }
             // The outer inside: 1/4 to the inner sphere, 3/4 to itself.
             (1, 1) => {
+                let dev = (to_inner - 0.25).abs();
+                assert!(dev <= 4.0 * err + 1e-9 && dev <= 5e-4, "{to_inner} ± {err}");
+                let dev = (to_inner + to_outer - 1.0).abs();
                 assert!(
-                    (to_inner - 0.25).abs() <= 4.0 * err + 1e-9,
-                    "{to_inner} ± {err}"
-                );
-                assert!(
-                    (to_inner + to_outer - 1.0).abs() <= 4.0 * err + 1e-9,
+                    dev <= 4.0 * err + 1e-9 && dev <= 5e-4,
                     "closure {} ± {err}",
                     to_inner + to_outer
                 );
@@ -490,7 +490,9 @@ fn sphere_insides_close_and_exchange_in_closed_form() {
 /// I/(R²(1 − ρ)) = 2 W m⁻². A probe inside facing away from the light
 /// reads the wall's π L = ρ E = 1, facing it I/d² + ρ E; a meter reads
 /// ρE/π. Point light inside, the inside's unknowns and gathers from
-/// inside: every value within 2d + 1e-9 relative and 1 %.
+/// inside: every value within 2d + 1e-9 relative and 1e-5 relative
+/// (the closed forms of the inside pairs make the wall exact to
+/// rounding; the probes' gathers are within 6e-7).
 #[test]
 fn integrating_sphere() {
     let scene = r#"{ "materials": { "m": { "type": "diffuse", "reflectance": 0.5 } },
@@ -514,7 +516,7 @@ fn integrating_sphere() {
         let (v, d) = value(&o, sensor, bin);
         let dev = (v - want).abs();
         assert!(
-            dev <= 2.0 * d + 1e-9 * want && dev <= 0.01 * want,
+            dev <= 2.0 * d + 1e-9 * want && dev <= 1e-5 * want,
             "{sensor}[{bin}]: {v} ± {d} vs {want}"
         );
     }
