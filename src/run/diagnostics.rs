@@ -8,8 +8,8 @@
 //! spread estimates the tail of the samples' distribution (Hill 1975). Per bin and per
 //! strategy (s, t) of paths of at most [`WEIGHED_MAX_VERTICES`] vertices:
 //! how many contributions the strategy made, and, in a fixed subset of the
-//! units of replicate 0 ([`records_shares`]), the part of the bin's value
-//! that MIS hands to it from the
+//! iterations of one replicate ([`records_shares`], [`share_stride`]), the
+//! part of the bin's value that MIS hands to it from the
 //! paths the *other* strategies sampled. For a path x sampled by strategy j
 //! with weight w_j, the part w_j w_k f/p_j is what the combination would
 //! have credited to strategy k had k sampled x; its expectation summed over
@@ -18,12 +18,17 @@
 //! strategy that holds such a share and has never contributed is a part of
 //! the value the error bar cannot see (issue 11's 1° meter).
 //!
-//! Everything here is an integer count, a maximum, or a sum over the units
-//! of replicate 0 taken in unit order, so the record is the same for any
+//! Everything here is an integer count, a maximum, or a sum over the share
+//! units (all of one replicate) taken in unit order, so the record is the same for any
 //! thread count.
 
 use super::plan::Unit;
 use crate::estimator::{Contribution, WEIGHED_MAX_VERTICES};
+
+/// Fewer iterations with a non-zero total than this: too few to trust σ
+/// (`run/trust.rs`; here because it also decides where the shares begin,
+/// [`first_share_unit`]).
+pub const MIN_NONZERO: u64 = 20;
 
 /// Largest samples kept per bin.
 pub const TOP: usize = 8;
@@ -84,16 +89,41 @@ pub struct UnitRecord {
     top: Vec<f64>,
     /// Per bin × strategy: contributions (saturating).
     counts: Vec<u16>,
-    /// Per bin × strategy: the delegated shares (replicate 0 units only).
+    /// Per bin × strategy: the delegated shares (share units only).
     shares: Vec<f64>,
     with_shares: bool,
+    /// Which of the unit's iterations record shares.
+    share_its: ShareIterations,
+}
+
+/// The iterations of a unit that record shares: none, or every
+/// [`share_stride`]-th from the unit's first.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShareIterations {
+    on: bool,
+    first: u64,
+    stride: u64,
+}
+
+impl ShareIterations {
+    /// Whether iteration `it` records shares (and so wants the weights of
+    /// every strategy).
+    #[inline]
+    pub fn wants(&self, it: u64) -> bool {
+        self.on && (it - self.first).is_multiple_of(self.stride)
+    }
 }
 
 impl UnitRecord {
     /// Start a unit of a group with `bins` bins; `unit` decides whether
-    /// shares are recorded (replicate 0).
+    /// shares are recorded ([`records_shares`]).
     pub fn start(&mut self, bins: usize, unit: &Unit) {
         self.with_shares = records_shares(unit);
+        self.share_its = ShareIterations {
+            on: self.with_shares,
+            first: unit.first,
+            stride: share_stride(unit.per_unit),
+        };
         self.shares.clear();
         if self.with_shares {
             self.shares.resize(bins * SHARE_STRIDE, 0.0);
@@ -116,46 +146,70 @@ impl UnitRecord {
         self.counts.resize(bins * TRACKED, 0);
     }
 
-    /// Whether this unit wants the weights of every strategy.
-    pub fn wants_weights(&self) -> bool {
-        self.with_shares
+    /// Whether iteration `it` of this unit wants the weights of every
+    /// strategy (and records its shares).
+    #[inline]
+    pub fn wants_weights(&self, it: u64) -> bool {
+        self.share_its.wants(it)
     }
 
-    /// Record contribution `c` of iteration `it`.
-    #[inline]
+    /// Which iterations of this unit record shares (a copy, for tiles
+    /// traced in parallel).
+    pub fn share_iterations(&self) -> ShareIterations {
+        self.share_its
+    }
+
+    /// Record contribution `c` of iteration `it`. A one-iteration unit's
+    /// path is a push, small enough to inline into the hot loop; the
+    /// per-bin arrays of longer units are kept out of line.
+    #[inline(always)]
     pub fn record(&mut self, it: u64, c: &Contribution) {
         let b = c.bin as usize;
-        // A one-iteration unit's samples are its sums (read at `finish`).
-        if !self.one {
-            let tag = it + 1;
-            if self.tag[b] == tag {
-                self.current[b] += c.value;
-            } else {
-                self.close(b);
-                self.tag[b] = tag;
-                self.current[b] = c.value;
+        if self.one {
+            // Its samples are its sums (read at `finish`).
+            if let Some(k) = strategy_index(c.s, c.t) {
+                self.hits.push((b * TRACKED + k) as u32);
             }
+        } else {
+            self.record_in_arrays(it, b, c);
         }
         if self.with_shares {
-            self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
+            self.share(it, b, c);
+        }
+    }
+
+    /// [`UnitRecord::record`] for a unit of several iterations: the
+    /// iteration total of bin `b` and its strategy count.
+    #[inline(never)]
+    fn record_in_arrays(&mut self, it: u64, b: usize, c: &Contribution) {
+        let tag = it + 1;
+        if self.tag[b] == tag {
+            self.current[b] += c.value;
+        } else {
+            self.close(b);
+            self.tag[b] = tag;
+            self.current[b] = c.value;
         }
         if let Some(k) = strategy_index(c.s, c.t) {
             let i = b * TRACKED + k;
-            if self.one {
-                self.hits.push(i as u32);
-            } else {
-                self.counts[i] = self.counts[i].saturating_add(1);
-            }
-            if self.with_shares && !c.weights.is_empty() {
-                self.delegate(b, c);
-            }
+            self.counts[i] = self.counts[i].saturating_add(1);
         }
     }
 
-    /// The shares of contribution `c` that MIS credits to the other
-    /// strategies of its path: value · w_k.
+    /// In a share unit: add contribution `c` to its bin's base and, if its
+    /// iteration records shares, the parts that MIS credits to the other
+    /// strategies of its path, value · w_k. The shares and their base come
+    /// from the same iterations, so that their ratio estimates the
+    /// strategy's share.
     #[cold]
-    fn delegate(&mut self, b: usize, c: &Contribution) {
+    fn share(&mut self, it: u64, b: usize, c: &Contribution) {
+        if !self.share_its.wants(it) {
+            return;
+        }
+        self.shares[b * SHARE_STRIDE + TRACKED] += c.value;
+        if c.weights.is_empty() || strategy_index(c.s, c.t).is_none() {
+            return;
+        }
         let n = c.s + c.t;
         for (sp, &w) in c.weights.iter().enumerate() {
             if sp != c.s && w > 0.0 {
@@ -167,7 +221,7 @@ impl UnitRecord {
     }
 
     /// Close bin `b`'s current iteration total.
-    #[inline]
+    #[inline(always)]
     fn close(&mut self, b: usize) {
         if self.tag[b] != 0 {
             let x = self.current[b];
@@ -202,34 +256,64 @@ impl UnitRecord {
         }
     }
 
-    /// The unit's shares (replicate 0 units), to be merged in unit order.
+    /// The unit's shares (share units), to be merged in unit order.
     pub fn take_shares(&mut self) -> Option<Vec<f64>> {
         self.with_shares.then(|| std::mem::take(&mut self.shares))
     }
 
-    /// The unit's shares, borrowed (replicate 0 units).
+    /// The unit's shares, borrowed (share units).
     pub fn shares(&self) -> Option<&[f64]> {
         self.with_shares.then_some(&self.shares[..])
     }
 }
 
-/// Whether a unit records delegated shares: every fourth unit of
-/// replicate 0 (unit indices 0, 128, 256, …), a fixed subset of 1/128 of
-/// the iterations once a run has 128 units, so that the explicit weights
-/// of every strategy cost little (docs/performance.md), and one whose
-/// units are merged in unit order however the round runs (replicate 0's
-/// units run in order in one task, or are merged in plan order).
+/// Whether a unit records delegated shares: units u₀, u₀ + 128, u₀ + 256,
+/// … of its group ([`first_share_unit`]), a fixed subset of 1/128 of the
+/// units once a run has 128, so that the explicit weights of every
+/// strategy cost little (docs/performance.md). They all belong to one
+/// replicate ([`share_replicate`]), and every unit's shares are merged in
+/// plan order however the round runs, so the sums are the same for any
+/// thread count and any cut into shards.
 #[inline]
 pub fn records_shares(unit: &Unit) -> bool {
-    unit.index.is_multiple_of(SHARE_UNITS)
+    let u0 = first_share_unit(unit.per_unit);
+    unit.index >= u0 && (unit.index - u0).is_multiple_of(SHARE_UNITS)
 }
 
+/// The first unit of a group of `per_unit` iterations per unit that
+/// records shares: the earliest unit at whose end a bin can have
+/// [`MIN_NONZERO`] non-zero samples. Before it every bin is flagged for too
+/// few samples whatever the shares say, so a short run (a camera below 20
+/// samples per pixel, whose units are one iteration each) does not pay for
+/// shares it cannot use; at or after it, every bin has its shares.
+pub fn first_share_unit(per_unit: u64) -> u64 {
+    MIN_NONZERO.div_ceil(per_unit.max(1)) - 1
+}
+
+/// The replicate that holds a group's share units ([`records_shares`]).
+pub fn share_replicate(per_unit: u64) -> usize {
+    (first_share_unit(per_unit) % crate::run::tally::REPLICATES as u64) as usize
+}
+
+/// Within a share unit, every `share_stride`-th iteration records shares
+/// (at least [`SHARE_ITERATIONS`] of a full unit). A unit of a single
+/// meter holds up to 1024 iterations; a share is compared with σ only for
+/// a strategy that has contributed fewer than 16 times, and there it needs
+/// its order of magnitude, not its digits (an unseen share is typically
+/// many σ), which 32 iterations give at a 32nd of the cost.
+pub fn share_stride(per_unit: u64) -> u64 {
+    (per_unit / SHARE_ITERATIONS).max(1)
+}
+
+/// The fewest iterations of a full share unit that record shares.
+pub const SHARE_ITERATIONS: u64 = 32;
+
 /// One unit in this many records shares (a multiple of the replicate
-/// count, so that they all belong to replicate 0).
+/// count, so that they all belong to one replicate).
 pub const SHARE_UNITS: u64 = 4 * crate::run::tally::REPLICATES as u64;
 
 /// The record of a group: counts and maxima of all its units, shares of
-/// its replicate-0 units.
+/// its share units.
 #[derive(Clone, Debug, Default)]
 pub struct Record {
     /// Counts and maxima.
@@ -333,7 +417,7 @@ fn insert_top(top: &mut [f64], x: f64) {
     top[i] = x;
 }
 
-/// Add a replicate-0 unit's shares into a group's (in unit order).
+/// Add a share unit's shares into a group's (in unit order).
 pub fn add_shares(shares: &mut [f64], unit: &[f64]) {
     for (a, b) in shares.iter_mut().zip(unit) {
         *a += b;
@@ -385,9 +469,12 @@ mod tests {
             })
             .collect();
         let weights = [0.25, 0.5, 0.25, 0.0, 0.0, 0.0];
-        for index in [3, 0] {
+        for with_shares in [false, true] {
             let mut totals = Vec::new();
             for count in [1, 2] {
+                // A group's share unit comes later when its units are
+                // shorter (`first_share_unit`).
+                let index = first_share_unit(count) + u64::from(!with_shares);
                 let unit = Unit {
                     group: 0,
                     index,
@@ -400,7 +487,7 @@ mod tests {
                 let mut sums = vec![0.0; bins as usize];
                 for &(bin, value, s, t) in &made {
                     sums[bin as usize] += value;
-                    let w = if rec.wants_weights() {
+                    let w = if rec.wants_weights(10) {
                         &weights[..s + t + 1]
                     } else {
                         &[]
@@ -428,9 +515,44 @@ mod tests {
                     shares,
                 ));
             }
-            assert_eq!(totals[0], totals[1], "unit {index}");
+            assert_eq!(totals[0], totals[1], "shares: {with_shares}");
             assert!(totals[0].0.iter().filter(|&&n| n > 0).count() > 30);
-            assert_eq!(totals[0].3.is_some(), index == 0);
+            assert_eq!(totals[0].3.is_some(), with_shares);
+        }
+    }
+
+    /// The first share unit is the earliest at whose end a bin can hold
+    /// MIN_NONZERO samples: before it every bin is flagged for too few
+    /// samples, so shares there would be paid for and never read. Later
+    /// share units follow every 128 units, all in one replicate, and a
+    /// share unit records at least 32 iterations, evenly spaced.
+    #[test]
+    fn shares_begin_where_a_bin_can_first_be_trusted() {
+        for per_unit in 1..=2048u64 {
+            let u0 = first_share_unit(per_unit);
+            assert!(u0 * per_unit < MIN_NONZERO, "{per_unit}");
+            assert!((u0 + 1) * per_unit >= MIN_NONZERO, "{per_unit}");
+            let unit = |index| Unit {
+                group: 0,
+                index,
+                first: index * per_unit,
+                count: per_unit,
+                per_unit,
+            };
+            let share: Vec<u64> = (0..600).filter(|&i| records_shares(&unit(i))).collect();
+            assert_eq!(share, [u0, u0 + 128, u0 + 256, u0 + 384, u0 + 512]);
+            assert!(share
+                .iter()
+                .all(|&i| unit(i).replicate() == share_replicate(per_unit)));
+            let mut rec = UnitRecord::default();
+            rec.start(1, &unit(u0 + 128));
+            let its = (0..per_unit)
+                .filter(|&k| rec.wants_weights((u0 + 128) * per_unit + k))
+                .count() as u64;
+            assert!(its >= SHARE_ITERATIONS.min(per_unit), "{per_unit}: {its}");
+            assert!(its <= 2 * SHARE_ITERATIONS, "{per_unit}: {its}");
+            rec.start(1, &unit(u0 + 1));
+            assert!(!rec.wants_weights((u0 + 1) * per_unit));
         }
     }
 

@@ -153,12 +153,12 @@ pub fn run_unit(
     sums.clear();
     sums.resize(bins as usize, 0.0);
     rec.start(bins as usize, &unit);
-    let all_weights = rec.wants_weights();
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
     };
     for it in unit.first..unit.first + unit.count {
+        let all_weights = rec.wants_weights(it);
         for b in 0..bins {
             trace(
                 &tracer,
@@ -224,7 +224,7 @@ pub fn run_unit_tiled(
     sums.clear();
     sums.resize(bins as usize, 0.0);
     rec.start(bins as usize, &unit);
-    let all_weights = rec.wants_weights();
+    let share_its = rec.share_iterations();
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
@@ -251,6 +251,7 @@ pub fn run_unit_tiled(
                     let it = unit.first + pair / u64::from(bins);
                     let b = (pair % u64::from(bins)) as u32;
                     let (records, weights) = (&mut buf.records, &mut buf.weights);
+                    let all_weights = share_its.wants(it);
                     trace(
                         &tracer,
                         settings,

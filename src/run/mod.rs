@@ -460,9 +460,10 @@ mod tests {
         let scene =
             crate::scene::load_texts(&scene_text, "default", sensors, "cam").expect("scene");
         let settings = Settings::fixed(Strategies::Bdpt, 3, 64);
-        // Unit 33 records no MIS shares, unit 128 does (and so replays the
-        // weights of every strategy).
-        for index in [33, 128] {
+        // Unit 33 records no MIS shares, unit 147 does (19 + 128: units of
+        // one iteration begin at unit 19; and so replays the weights of
+        // every strategy).
+        for index in [33, 147] {
             let unit = Unit {
                 group: 0,
                 index,
@@ -503,7 +504,7 @@ mod tests {
             assert_eq!(bits(&ta.totals.top), bits(&tb.totals.top));
             assert!(ta.totals.nonzero.iter().any(|&x| x > 0));
             assert_eq!(ra.shares().map(bits), rb.shares().map(bits));
-            assert_eq!(ra.shares().is_some(), index == 128);
+            assert_eq!(ra.shares().is_some(), index == 147);
             if let Some(sh) = ra.shares() {
                 assert!(sh.iter().any(|&x| x != 0.0));
             }

@@ -9,8 +9,8 @@
 //! the number of shards. The record merges exactly too: non-zero and
 //! strategy counts add as integers (saturating additions of non-negative
 //! numbers, in any order), the largest samples are the largest of the
-//! union (a multiset), and the MIS shares come only from replicate 0's
-//! units, which one shard holds.
+//! union (a multiset), and the MIS shares come only from the units of
+//! one replicate (`diagnostics::share_replicate`), which one shard holds.
 //!
 //! [`assign`] deals the pairs to M shards, the most expensive first, each
 //! to the least loaded shard (the pairs' costs are their pairs traced, a
@@ -182,7 +182,9 @@ impl Merger {
                 dst.tally.counts[r] = src.tally.counts[r];
             }
             dst.record.totals.merge(&src.record.totals);
-            if held & 1 != 0 {
+            // The one part holding the share replicate has the shares
+            // (`State::new`).
+            if !src.record.shares.is_empty() {
                 dst.record.shares.copy_from_slice(&src.record.shares);
             }
         }

@@ -75,8 +75,9 @@ impl State {
                     GroupResult::new(bins, reach::unreachable(scene, g, &settings.estimator));
                 if mask != ALL_REPLICATES {
                     r.tally = Tally::holding(bins, mask);
-                    if mask & 1 == 0 {
-                        // Only replicate 0's units record MIS shares.
+                    let per_unit = super::plan::unit_iterations(g.bins(), settings.stop.spp);
+                    if mask & (1 << super::diagnostics::share_replicate(per_unit)) == 0 {
+                        // Only one replicate's units record MIS shares.
                         r.record.shares = Vec::new();
                     }
                 }

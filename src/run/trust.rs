@@ -30,8 +30,7 @@ use super::diagnostics::{strategy_of, Record, SHARE_STRIDE, TOP, TRACKED};
 use super::tally::{Column, Tally, REPLICATES};
 use serde::Serialize;
 
-/// Fewer iterations with a non-zero total than this: too few to trust σ.
-pub const MIN_NONZERO: u64 = 20;
+pub use super::diagnostics::MIN_NONZERO;
 
 /// The largest single sample's share of the value above which (and above
 /// σ/|value|) the value is said to rest on one sample.
