@@ -134,8 +134,9 @@ fn write(a: &Request, c: &Context, rows: &[output::Row]) -> Result<(), Failure> 
         }
     };
     write_measurements(a.output, a.format, a.quiet, &render, &|path| {
+        let flagged = report::gap_summary(rows).map_or(String::new(), |s| format!("\n{s}"));
         format!(
-            "radsense: {} radiosity measurements of {} written to {}",
+            "radsense: {} radiosity measurements of {} written to {}{flagged}",
             rows.len(),
             a.scene_name,
             path.display()

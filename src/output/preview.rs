@@ -14,6 +14,7 @@
 use super::Row;
 use crate::run::RunResult;
 use crate::scene::Scene;
+use crate::sensor::thin_lens::ThinLens;
 use crate::sensor::SensorKind;
 use std::path::{Path, PathBuf};
 
@@ -240,22 +241,45 @@ pub fn write_previews(
     targets: &[Target],
     look: &Look,
 ) -> Result<Written, String> {
+    write_each(scene, targets, |t, c| {
+        let r = &result.groups[t.group];
+        if let Some(why) = r.unreachable {
+            return Ok(Image::Skip(why));
+        }
+        let g = &scene.sensors[t.group];
+        let values: Vec<f64> = (0..g.bins() as usize).map(|i| r.tally.mean(i)).collect();
+        let white = look.white(&values, &scene.pixels_seeing_emitters(c));
+        one_value(&values, c, white, g.unit.symbol(), look).map(Image::Png)
+    })
+}
+
+/// A camera's preview, or why it has none.
+enum Image {
+    /// The encoded PNG.
+    Png(Vec<u8>),
+    /// The reason it is skipped.
+    Skip(&'static str),
+}
+
+/// The loop both writers share: `make` encodes each camera target's image
+/// (or says why it is skipped); then every file is written, or none
+/// ([`commit`]). An encoding error names the target's file.
+fn write_each(
+    scene: &Scene,
+    targets: &[Target],
+    mut make: impl FnMut(&Target, &ThinLens) -> Result<Image, String>,
+) -> Result<Written, String> {
     let mut done = Written::default();
     let mut files = Vec::new();
     for t in targets {
-        let (g, r) = (&scene.sensors[t.group], &result.groups[t.group]);
+        let g = &scene.sensors[t.group];
         let SensorKind::Camera(c) = &g.kind else {
             continue;
         };
-        if let Some(why) = r.unreachable {
-            done.skipped.push((g.name.clone(), why));
-            continue;
+        match make(t, c).map_err(|e| format!("{}: {e}", t.path.display()))? {
+            Image::Png(png) => files.push((t.path.clone(), png)),
+            Image::Skip(why) => done.skipped.push((g.name.clone(), why)),
         }
-        let values: Vec<f64> = (0..g.bins() as usize).map(|i| r.tally.mean(i)).collect();
-        let white = look.white(&values, &scene.pixels_seeing_emitters(c));
-        let png = one_value(&values, c, white, g.unit.symbol(), look)
-            .map_err(|e| format!("{}: {e}", t.path.display()))?;
-        files.push((t.path.clone(), png));
     }
     commit(files, done)
 }
@@ -264,7 +288,7 @@ pub fn write_previews(
 /// with a legend in `unit` when `look` asks for it.
 fn one_value(
     values: &[f64],
-    c: &crate::sensor::thin_lens::ThinLens,
+    c: &ThinLens,
     white: f64,
     unit: &str,
     look: &Look,
@@ -301,13 +325,8 @@ pub fn write_channel_previews(
     targets: &[Target],
     look: &Look,
 ) -> Result<Written, String> {
-    let mut done = Written::default();
-    let mut files = Vec::new();
-    for t in targets {
+    write_each(scene, targets, |t, c| {
         let g = &scene.sensors[t.group];
-        let SensorKind::Camera(c) = &g.kind else {
-            continue;
-        };
         // Per channel, its values in bin order (rows are bin-major).
         let mut channels: Vec<(Option<&str>, Vec<f64>, &str)> = Vec::new();
         let mut unreachable = None;
@@ -319,12 +338,11 @@ pub fn write_channel_previews(
             }
         }
         if let Some(why) = unreachable {
-            done.skipped.push((g.name.clone(), why));
-            continue;
+            return Ok(Image::Skip(why));
         }
         let emitters = scene.pixels_seeing_emitters(c);
         let of = |name: &str| channels.iter().find(|(ch, _, _)| *ch == Some(name));
-        let png = match (channels.as_slice(), of("X"), of("Y"), of("Z")) {
+        match (channels.as_slice(), of("X"), of("Y"), of("Z")) {
             (_, Some(x), Some(y), Some(z)) if channels.len() == 3 => {
                 let white = look.white(&y.1, &emitters);
                 if look.false_color {
@@ -338,19 +356,14 @@ pub fn write_channel_previews(
                     }
                     encode_rgb_png(c.width, c.height, &rgb)
                 }
+                .map(Image::Png)
             }
             ([(_, values, unit)], ..) => {
-                one_value(values, c, look.white(values, &emitters), unit, look)
+                one_value(values, c, look.white(values, &emitters), unit, look).map(Image::Png)
             }
-            _ => {
-                done.skipped.push((g.name.clone(), NO_SINGLE_IMAGE));
-                continue;
-            }
+            _ => Ok(Image::Skip(NO_SINGLE_IMAGE)),
         }
-        .map_err(|e| format!("{}: {e}", t.path.display()))?;
-        files.push((t.path.clone(), png));
-    }
-    commit(files, done)
+    })
 }
 
 /// Stage every file, then rename them all: every preview or none (a

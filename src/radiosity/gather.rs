@@ -32,6 +32,9 @@ pub struct Answer {
     pub coarse: f64,
     /// Estimated quadrature error of the gather itself (same unit).
     pub quadrature: f64,
+    /// The smallest thin gap over the measured element sides [m]
+    /// (`gap.rs`): the value cannot be trusted.
+    pub gap: Option<f64>,
 }
 
 /// Everything a gather reads.
@@ -44,6 +47,8 @@ pub struct Gather<'a> {
     pub mesh: &'a Mesh,
     /// The solutions.
     pub solved: &'a Solved,
+    /// Per element and side, its thin gap, if any (`gap.rs`).
+    pub gaps: &'a [[Option<f64>; 2]],
 }
 
 impl Gather<'_> {
@@ -111,6 +116,10 @@ impl Gather<'_> {
                 let c = el.coarse as usize;
                 out[bin as usize].quadrature += el.area * self.solved.direct_error[e as usize];
                 for &s in sides {
+                    if let Some(h) = self.gaps.get(e as usize).and_then(|g| g[s]) {
+                        let a = &mut out[bin as usize];
+                        a.gap = Some(a.gap.map_or(h, |x: f64| x.min(h)));
+                    }
                     out[bin as usize].quadrature += el.area * self.solved.h_error[e as usize][s];
                     out[bin as usize].fine += el.area * self.solved.fine.h[e as usize][s];
                     out[bin as usize].coarse += el.area * self.solved.coarse.h[c][s];
@@ -242,6 +251,7 @@ impl Gather<'_> {
                 fine: f,
                 coarse: c,
                 quadrature: d,
+                gap: None,
             };
         }
         let at = |q: usize| {
@@ -267,6 +277,7 @@ impl Gather<'_> {
             fine: hi.0 + direct,
             coarse: hi.1 + direct,
             quadrature: (hi.0 - lo.0).abs() + hi.2,
+            gap: None,
         }
     }
 
@@ -313,6 +324,7 @@ impl Gather<'_> {
             fine: hi.0,
             coarse: hi.1,
             quadrature: (hi.0 - lo.0).abs() + hi.2,
+            gap: None,
         }
     }
 }

@@ -21,6 +21,7 @@ pub mod direct;
 pub mod element;
 pub mod exact;
 pub mod formfactor;
+pub mod gap;
 pub mod gather;
 pub mod mesh;
 pub use crate::math::quadrature;
@@ -82,6 +83,9 @@ pub struct Measurement {
     pub discretization_error: f64,
     /// Unit symbol.
     pub unit: &'static str,
+    /// The thin gap the measured surface lies in [m], if any (`gap.rs`):
+    /// the value and its error cannot be trusted.
+    pub gap: Option<f64>,
 }
 
 /// A radiosity run's result.
@@ -199,11 +203,13 @@ pub fn run_sharing(
     let t2 = std::time::Instant::now();
     // Gathers are linear in the element count: a tighter target.
     let gctx = context::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);
+    let gaps = gap::find(&ctx, &mesh);
     let g = gather::Gather {
         ctx: &gctx,
         scene,
         mesh: &mesh,
         solved: &solved,
+        gaps: &gaps,
     };
     let mut measurements = Vec::new();
     for group in &scene.sensors {
@@ -214,6 +220,7 @@ pub fn run_sharing(
                 value: a.fine,
                 discretization_error: (a.fine - a.coarse).abs() + a.quadrature,
                 unit: group.unit.symbol(),
+                gap: a.gap,
             });
         }
     }

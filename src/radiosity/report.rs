@@ -11,6 +11,9 @@ use std::io::{self, Write};
 /// What `notes` says about the error column.
 pub const ERROR_NOTE: &str = "radiosity: discretization_error is not a standard error: it is |v_h - v_2h| (the reported mesh h against its coarsening 2h, each coarse element the union of four reported ones) plus the quadrature error estimate of the gather, an estimate of |value - exact|; std_error is null";
 
+/// Why a patch in a thin gap is `unconverged` (`gap.rs`).
+pub const GAP_REASON: &str = "radiosity: another surface covers this patch a small fraction of its size away (a thin gap); the light that reaches it through the gap comes from a boundary layer the elements cannot resolve, so the value and its discretization_error may both be far too small (docs/radiosity.md, \"Thin gaps\")";
+
 /// The rows (value, no standard error, the refinement estimate; `samples`
 /// is the number of elements of the reported mesh).
 pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
@@ -26,13 +29,25 @@ pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
             samples: o.elements.0 as u64,
             unreachable: None,
             // A deterministic value: no error bar to judge, and its
-            // status is `ok` with the discretisation error beside it.
-            unconverged: None,
+            // status is `ok` with the discretisation error beside it,
+            // unless the patch lies in a thin gap.
+            unconverged: m.gap.map(|_| GAP_REASON),
             verdict: None,
             bins: 1,
             discretization_error: Some(m.discretization_error),
         })
         .collect()
+}
+
+/// The table's summary line when patches lie in thin gaps.
+pub fn gap_summary(rows: &[Row]) -> Option<String> {
+    let n = rows.iter().filter(|r| r.unconverged.is_some()).count();
+    (n > 0).then(|| {
+        format!(
+            "{n} of {} measurements unconverged (radiosity cannot vouch for the value): {n} in a thin gap",
+            rows.len()
+        )
+    })
 }
 
 /// Settings as written to outputs, in reading order.
@@ -172,7 +187,7 @@ pub fn write_table(w: &mut dyn Write, c: &Context, rows: &[Row]) -> io::Result<(
         } else {
             "-".into()
         };
-        writeln!(
+        write!(
             w,
             "{:<wd$} {:>5}{} {:>14.6e} {:>12.3e} {:>8}  {:<uw$}",
             r.sensor,
@@ -183,6 +198,13 @@ pub fn write_table(w: &mut dyn Write, c: &Context, rows: &[Row]) -> io::Result<(
             rel,
             r.unit
         )?;
+        match r.unconverged {
+            Some(why) => writeln!(w, "  UNCONVERGED: {why}")?,
+            None => writeln!(w)?,
+        }
+    }
+    if let Some(line) = gap_summary(rows) {
+        writeln!(w, "{line}")?;
     }
     writeln!(
         w,

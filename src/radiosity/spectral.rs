@@ -15,7 +15,7 @@ use crate::output::channels::{channel_rows, BandRow};
 use crate::output::Row;
 use crate::scene::Scene;
 use crate::sensor::response::Channel;
-use crate::spectral_run::channels_of;
+use crate::spectral_run::{band_labels, channels_of};
 
 /// The solves of every band of a scene, and its sensors' channels.
 pub struct SpectralOutcome {
@@ -69,11 +69,7 @@ pub fn run_bands(
     o: &Options,
 ) -> Result<SpectralOutcome, Error> {
     let count = first.bands.len().max(1);
-    let labels: Vec<String> = if first.bands.is_empty() {
-        vec![String::new()]
-    } else {
-        first.bands.iter().map(|b| b.label()).collect()
-    };
+    let labels = band_labels(first);
     let mut outcomes = Vec::with_capacity(count);
     let mut bands = Vec::with_capacity(count);
     // The geometry is every band's: its form factors are computed once.

@@ -47,11 +47,9 @@ pub struct Check {
     pub discretization_error: f64,
     /// Relative bound on |value − reference|.
     pub rel_tol: f64,
-    /// Absolute allowance added to both bounds (0 for the analytic cases;
-    /// 1 % of the sensor group's mean reference value against BDPT, for the few cells
-    /// that receive a thousandth of the typical light, e.g. through the
-    /// 1 mm gap behind the Cornell room's lamp).
-    pub floor: f64,
+    /// Radiosity reports the value `unconverged` (a patch in a thin gap,
+    /// `gap.rs`): it vouches for neither the value nor its error.
+    pub flagged: bool,
 }
 
 impl Check {
@@ -62,15 +60,18 @@ impl Check {
         2.0 * self.discretization_error > self.rel_tol * self.reference.abs()
     }
 
-    /// |value − reference| ≤ 4σ + 2d + 1e-9|ref| + floor, and
-    /// ≤ rel_tol·|ref| + floor unless [`Check::beyond_rel_bound`].
+    /// |value − reference| ≤ 4σ + 2d + 1e-9|ref|, and ≤ rel_tol·|ref|
+    /// unless [`Check::beyond_rel_bound`]; or radiosity flags the value
+    /// itself ([`Check::flagged`]), which is what it owes a value it
+    /// cannot vouch for.
     pub fn passes(&self) -> bool {
         let dev = (self.value - self.reference).abs();
-        dev <= 4.0 * self.reference_sigma
-            + 2.0 * self.discretization_error
-            + 1e-9 * self.reference.abs()
-            + self.floor
-            && (self.beyond_rel_bound() || dev <= self.rel_tol * self.reference.abs() + self.floor)
+        self.flagged
+            || dev
+                <= 4.0 * self.reference_sigma
+                    + 2.0 * self.discretization_error
+                    + 1e-9 * self.reference.abs()
+                && (self.beyond_rel_bound() || dev <= self.rel_tol * self.reference.abs())
     }
 }
 
@@ -108,7 +109,7 @@ pub fn analytic(root: &Path) -> Result<Vec<Check>, InputError> {
                     value: m.value,
                     discretization_error: m.discretization_error,
                     rel_tol: ANALYTIC_REL_TOL,
-                    floor: 0.0,
+                    flagged: m.gap.is_some(),
                 });
             }
         }
@@ -155,15 +156,6 @@ pub fn against_bdpt(
         &mut |_, _| {},
     );
     let rows = output::rows(&scene, &result);
-    // 1 % of the mean of each sensor group.
-    let mean = |name: &str| {
-        let v: Vec<f64> = rows
-            .iter()
-            .filter(|r| r.sensor == name)
-            .filter_map(|r| r.value)
-            .collect();
-        v.iter().map(|x| x.abs()).sum::<f64>() / v.len().max(1) as f64
-    };
     Ok(rows
         .iter()
         .zip(&o.measurements)
@@ -175,7 +167,7 @@ pub fn against_bdpt(
             value: m.value,
             discretization_error: m.discretization_error,
             rel_tol,
-            floor: 0.01 * mean(r.sensor),
+            flagged: m.gap.is_some(),
         })
         .collect())
 }
@@ -224,9 +216,10 @@ pub fn markdown(checks: &[Check]) -> String {
             4.0 * c.reference_sigma + 2.0 * c.discretization_error,
             dev / c.reference.abs().max(f64::MIN_POSITIVE),
             c.rel_tol,
-            match (c.passes(), c.beyond_rel_bound()) {
-                (true, false) => "yes",
-                (true, true) => "yes (combined bound only)",
+            match (c.flagged, c.passes(), c.beyond_rel_bound()) {
+                (true, ..) => "flagged by radiosity (thin gap)",
+                (_, true, false) => "yes",
+                (_, true, true) => "yes (combined bound only)",
                 _ => "**no**",
             }
         );

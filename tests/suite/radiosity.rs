@@ -311,6 +311,21 @@ fn bdpt_agrees_with_radiosity_on_the_cornell_room() {
         .expect("fine");
     let failed: Vec<&radiosity::verify::Check> = fine.iter().filter(|c| !c.passes()).collect();
     eprintln!("{}", radiosity::verify::markdown(&fine[..8]));
+    // Radiosity flags exactly the four ceiling cells behind the lamp (a
+    // gap of 1 mm, `radiosity::gap`), where it reads a fifth of BDPT's
+    // value; every other row holds without an allowance.
+    let flagged: Vec<&str> = fine
+        .iter()
+        .filter(|c| c.flagged)
+        .map(|c| c.measurement.as_str())
+        .collect();
+    assert_eq!(
+        flagged,
+        ["ceiling[27]", "ceiling[28]", "ceiling[35]", "ceiling[36]"]
+    );
+    for c in fine.iter().filter(|c| c.flagged) {
+        assert!(c.value < 0.5 * c.reference, "{c:?}");
+    }
     assert!(
         failed.is_empty(),
         "{} of {} fail:\n{}",

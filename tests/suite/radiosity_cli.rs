@@ -367,3 +367,57 @@ fn spectral_radiosity_gives_every_channel() {
     );
     assert_eq!(csv.lines().count(), rows.len() + 1);
 }
+
+/// A patch in a thin gap says so in every output: the four ceiling cells
+/// behind the Cornell room's lamp (1 mm under the ceiling) are
+/// `unconverged` with the thin-gap reason in JSON and in the table, with
+/// a summary line; every other measurement is `ok`.
+#[test]
+fn patches_in_a_thin_gap_are_flagged_in_every_output() {
+    let j = tmp("gap.json");
+    let scene = [
+        "run",
+        "scenes/cornell_box.json",
+        "--sensors",
+        "sensors/cornell_walls.json",
+    ];
+    let o = radsense(
+        &[
+            &scene[..],
+            &["--estimator", "radiosity", "-o", j.to_str().expect("utf-8")],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("4 of 324 measurements unconverged"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&j).expect("json")).expect("json");
+    let m = v["measurements"].as_array().expect("rows");
+    let flagged: Vec<String> = m
+        .iter()
+        .filter(|r| r["status"] != "ok")
+        .map(|r| {
+            assert_eq!(r["status"], "unconverged");
+            assert!(
+                r["reason"].as_str().expect("reason").contains("thin gap"),
+                "{r}"
+            );
+            format!("{}[{}]", r["sensor"].as_str().expect("name"), r["bin"])
+        })
+        .collect();
+    assert_eq!(
+        flagged,
+        ["ceiling[27]", "ceiling[28]", "ceiling[35]", "ceiling[36]"]
+    );
+    let t = radsense(&[&scene[..], &["--estimator", "radiosity"]].concat());
+    let table = String::from_utf8_lossy(&t.stdout);
+    assert_eq!(
+        table
+            .matches("UNCONVERGED: radiosity: another surface")
+            .count(),
+        4
+    );
+    assert!(table.contains(
+        "4 of 324 measurements unconverged (radiosity cannot vouch for the value): 4 in a thin gap"
+    ));
+}
