@@ -79,21 +79,41 @@ pub struct UnitRecord {
     hits: Vec<u32>,
     /// One iteration: (bin, |sample| / bins) of every non-zero sample.
     closed: Vec<(u32, f64)>,
-    /// Per bin: 1 + the iteration whose total `current` holds (0: none yet).
-    tag: Vec<u64>,
-    /// Per bin: the total of the iteration `tag` names, so far.
-    current: Vec<f64>,
-    nonzero: Vec<u64>,
-    /// Per bin × [`TOP`]: the largest |iteration totals|, in decreasing
-    /// order (0 where fewer were seen).
-    top: Vec<f64>,
-    /// Per bin × strategy: contributions (saturating).
-    counts: Vec<u16>,
+    /// Several iterations: per bin, its record (one place per bin: a
+    /// contribution touches one cache line or two, not five arrays).
+    bins: Vec<BinRecord>,
     /// Per bin × strategy: the delegated shares (share units only).
     shares: Vec<f64>,
     with_shares: bool,
     /// Which of the unit's iterations record shares.
     share_its: ShareIterations,
+}
+
+/// The record of one bin in a unit of several iterations.
+#[derive(Clone, Copy, Default)]
+struct BinRecord {
+    /// 1 + the iteration whose total `current` holds (0: none yet).
+    tag: u64,
+    /// The total of the iteration `tag` names, so far.
+    current: f64,
+    /// Iterations whose total was non-zero.
+    nonzero: u64,
+    /// The largest |iteration totals|, in decreasing order (0 where fewer
+    /// were seen).
+    top: [f64; TOP],
+    /// Per strategy: contributions (saturating).
+    counts: [u16; TRACKED],
+}
+
+impl BinRecord {
+    /// Close the current iteration total.
+    #[inline(always)]
+    fn close(&mut self) {
+        if self.tag != 0 && self.current != 0.0 {
+            self.nonzero += 1;
+            insert_top(&mut self.top, self.current.abs());
+        }
+    }
 }
 
 /// The iterations of a unit that record shares: none, or every
@@ -134,16 +154,8 @@ impl UnitRecord {
             self.closed.clear();
             return;
         }
-        for (v, x) in [(&mut self.tag, 0u64), (&mut self.nonzero, 0)] {
-            v.clear();
-            v.resize(bins, x);
-        }
-        self.current.clear();
-        self.current.resize(bins, 0.0);
-        self.top.clear();
-        self.top.resize(bins * TOP, 0.0);
-        self.counts.clear();
-        self.counts.resize(bins * TRACKED, 0);
+        self.bins.clear();
+        self.bins.resize(bins, BinRecord::default());
     }
 
     /// Whether iteration `it` of this unit wants the weights of every
@@ -182,17 +194,17 @@ impl UnitRecord {
     /// iteration total of bin `b` and its strategy count.
     #[inline(never)]
     fn record_in_arrays(&mut self, it: u64, b: usize, c: &Contribution) {
+        let r = &mut self.bins[b];
         let tag = it + 1;
-        if self.tag[b] == tag {
-            self.current[b] += c.value;
+        if r.tag == tag {
+            r.current += c.value;
         } else {
-            self.close(b);
-            self.tag[b] = tag;
-            self.current[b] = c.value;
+            r.close();
+            r.tag = tag;
+            r.current = c.value;
         }
         if let Some(k) = strategy_index(c.s, c.t) {
-            let i = b * TRACKED + k;
-            self.counts[i] = self.counts[i].saturating_add(1);
+            r.counts[k] = r.counts[k].saturating_add(1);
         }
     }
 
@@ -220,18 +232,6 @@ impl UnitRecord {
         }
     }
 
-    /// Close bin `b`'s current iteration total.
-    #[inline(always)]
-    fn close(&mut self, b: usize) {
-        if self.tag[b] != 0 {
-            let x = self.current[b];
-            if x != 0.0 {
-                self.nonzero[b] += 1;
-                insert_top(&mut self.top[b * TOP..(b + 1) * TOP], x.abs());
-            }
-        }
-    }
-
     /// End the unit: close every bin and divide by the bin count, as the
     /// sums are. `sums` are the unit's per-bin sums before that division
     /// (a one-iteration unit's samples).
@@ -247,11 +247,14 @@ impl UnitRecord {
             }
             return;
         }
-        for b in 0..self.tag.len() {
-            self.close(b);
-            self.tag[b] = 0;
+        for r in self.bins.iter_mut() {
+            r.close();
+            r.tag = 0;
+            for x in r.top.iter_mut() {
+                *x *= inv_bins;
+            }
         }
-        for x in self.top.iter_mut().chain(self.shares.iter_mut()) {
+        for x in self.shares.iter_mut() {
             *x *= inv_bins;
         }
     }
@@ -366,16 +369,20 @@ impl Totals {
             }
             return;
         }
-        for (a, b) in self.nonzero.iter_mut().zip(&u.nonzero) {
-            *a += b;
-        }
-        for (a, b) in self.top.chunks_mut(TOP).zip(u.top.chunks(TOP)) {
-            for &x in b.iter().take_while(|&&x| x > 0.0) {
-                insert_top(a, x);
+        for (((n, top), counts), r) in self
+            .nonzero
+            .iter_mut()
+            .zip(self.top.chunks_mut(TOP))
+            .zip(self.counts.chunks_mut(TRACKED))
+            .zip(&u.bins)
+        {
+            *n += r.nonzero;
+            for &x in r.top.iter().take_while(|&&x| x > 0.0) {
+                insert_top(top, x);
             }
-        }
-        for (a, &b) in self.counts.iter_mut().zip(&u.counts) {
-            *a = a.saturating_add(u32::from(b));
+            for (a, &b) in counts.iter_mut().zip(&r.counts) {
+                *a = a.saturating_add(u32::from(b));
+            }
         }
     }
 }
