@@ -22,8 +22,8 @@
 
 use super::context::Ctx;
 use super::mesh::Mesh;
+use super::quadrature::rule;
 use crate::geometry::Ray;
-use crate::math::quadrature::rule;
 use rayon::prelude::*;
 
 /// The Gauss order of the probe points per parameter (16 points).
@@ -126,6 +126,7 @@ mod tests {
                 _ => {}
             }
         }
-        assert!(ceiling_gaps >= 4, "{ceiling_gaps}");
+        // The lamp covers 8 × 8 of the ceiling's 20 × 20 fine elements.
+        assert_eq!(ceiling_gaps, 64);
     }
 }

@@ -199,17 +199,16 @@ pub fn run_sharing(
     };
     let solved = system::solve_with(&ctx, scene, &mesh, &exchange, o.method, o.memory_limit)
         .map_err(|r| Error::Refused(r.0))?;
-    *shared = Some(exchange);
+    let exchange = shared.insert(exchange);
     let t2 = std::time::Instant::now();
     // Gathers are linear in the element count: a tighter target.
     let gctx = context::Ctx::new(&scene.geometry, 1e-6, 1e-12, 32);
-    let gaps = gap::find(&ctx, &mesh);
     let g = gather::Gather {
         ctx: &gctx,
         scene,
         mesh: &mesh,
         solved: &solved,
-        gaps: &gaps,
+        gaps: &exchange.gaps,
     };
     let mut measurements = Vec::new();
     for group in &scene.sensors {

@@ -41,7 +41,10 @@ pub fn rows(o: &Outcome) -> Vec<Row<'_>> {
 
 /// The table's summary line when patches lie in thin gaps.
 pub fn gap_summary(rows: &[Row]) -> Option<String> {
-    let n = rows.iter().filter(|r| r.unconverged.is_some()).count();
+    let n = rows
+        .iter()
+        .filter(|r| r.unconverged == Some(GAP_REASON))
+        .count();
     (n > 0).then(|| {
         format!(
             "{n} of {} measurements unconverged (radiosity cannot vouch for the value): {n} in a thin gap",

@@ -350,9 +350,12 @@ pub struct Exchange {
     cindex: Vec<[Option<usize>; 2]>,
     /// Seconds spent on the form factors.
     pub seconds: f64,
+    /// Per fine element and side, its thin gap (`gap.rs`): geometry too,
+    /// so every band reads the same.
+    pub gaps: Vec<[Option<f64>; 2]>,
 }
 
-/// The form factors of `mesh` (fine and coarse).
+/// The form factors of `mesh` (fine and coarse), and its thin gaps.
 pub fn exchange(ctx: &Ctx, mesh: &Mesh, memory_limit: u64) -> Result<Exchange, Refused> {
     let t0 = std::time::Instant::now();
     let active = active_sides(ctx, &mesh.elems);
@@ -403,6 +406,7 @@ pub fn exchange(ctx: &Ctx, mesh: &Mesh, memory_limit: u64) -> Result<Exchange, R
         gc,
         cindex,
         seconds: t0.elapsed().as_secs_f64(),
+        gaps: super::gap::find(ctx, mesh),
     })
 }
 

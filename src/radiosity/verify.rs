@@ -109,7 +109,9 @@ pub fn analytic(root: &Path) -> Result<Vec<Check>, InputError> {
                     value: m.value,
                     discretization_error: m.discretization_error,
                     rel_tol: ANALYTIC_REL_TOL,
-                    flagged: m.gap.is_some(),
+                    // An exact value is to be met whatever radiosity says
+                    // of it: a flag does not excuse an analytic row.
+                    flagged: false,
                 });
             }
         }

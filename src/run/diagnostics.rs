@@ -84,8 +84,7 @@ pub struct UnitRecord {
     bins: Vec<BinRecord>,
     /// Per bin × strategy: the delegated shares (share units only).
     shares: Vec<f64>,
-    with_shares: bool,
-    /// Which of the unit's iterations record shares.
+    /// Whether this is a share unit, and which of its iterations record.
     share_its: ShareIterations,
 }
 
@@ -138,14 +137,13 @@ impl UnitRecord {
     /// Start a unit of a group with `bins` bins; `unit` decides whether
     /// shares are recorded ([`records_shares`]).
     pub fn start(&mut self, bins: usize, unit: &Unit) {
-        self.with_shares = records_shares(unit);
         self.share_its = ShareIterations {
-            on: self.with_shares,
+            on: records_shares(unit),
             first: unit.first,
             stride: share_stride(unit.per_unit),
         };
         self.shares.clear();
-        if self.with_shares {
+        if self.share_its.on {
             self.shares.resize(bins * SHARE_STRIDE, 0.0);
         }
         self.one = unit.count == 1;
@@ -173,7 +171,7 @@ impl UnitRecord {
 
     /// Record contribution `c` of iteration `it`. A one-iteration unit's
     /// path is a push, small enough to inline into the hot loop; the
-    /// per-bin arrays of longer units are kept out of line.
+    /// per-bin records of longer units and the shares are out of line.
     #[inline(always)]
     pub fn record(&mut self, it: u64, c: &Contribution) {
         let b = c.bin as usize;
@@ -183,9 +181,9 @@ impl UnitRecord {
                 self.hits.push((b * TRACKED + k) as u32);
             }
         } else {
-            self.record_in_arrays(it, b, c);
+            self.record_in_bins(it, b, c);
         }
-        if self.with_shares {
+        if self.share_its.on {
             self.share(it, b, c);
         }
     }
@@ -193,7 +191,7 @@ impl UnitRecord {
     /// [`UnitRecord::record`] for a unit of several iterations: the
     /// iteration total of bin `b` and its strategy count.
     #[inline(never)]
-    fn record_in_arrays(&mut self, it: u64, b: usize, c: &Contribution) {
+    fn record_in_bins(&mut self, it: u64, b: usize, c: &Contribution) {
         let r = &mut self.bins[b];
         let tag = it + 1;
         if r.tag == tag {
@@ -249,7 +247,6 @@ impl UnitRecord {
         }
         for r in self.bins.iter_mut() {
             r.close();
-            r.tag = 0;
             for x in r.top.iter_mut() {
                 *x *= inv_bins;
             }
@@ -261,12 +258,12 @@ impl UnitRecord {
 
     /// The unit's shares (share units), to be merged in unit order.
     pub fn take_shares(&mut self) -> Option<Vec<f64>> {
-        self.with_shares.then(|| std::mem::take(&mut self.shares))
+        self.share_its.on.then(|| std::mem::take(&mut self.shares))
     }
 
     /// The unit's shares, borrowed (share units).
     pub fn shares(&self) -> Option<&[f64]> {
-        self.with_shares.then_some(&self.shares[..])
+        self.share_its.on.then_some(&self.shares[..])
     }
 }
 

@@ -3,22 +3,14 @@
 //! vector, and bad input is refused with the file and field.
 
 use crate::radiosity::P;
+use crate::support::run::{fresh_dir, radsense};
 use radsense::radiosity::{self, viewfactors, Options};
 use radsense::scene::load_files;
 use std::path::Path;
 
-fn radsense(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
+/// A file `name` in a fresh temporary directory.
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("radsense-radiosity-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("tmp");
-    dir.join(name)
+    fresh_dir("radiosity").join(name)
 }
 
 /// `viewfactors` writes the JSON of docs/formats.md and the CSV matrix, and both

@@ -2,20 +2,11 @@
 //! CSV with the contract's header, one SVG per sensor drawn by plotters,
 //! bad input named; the `auto` array with an efficiency per candidate.
 
-use std::process::Command;
+use crate::support::run::{fresh_dir, radsense};
 
-fn radsense(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_radsense"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs")
-}
-
+/// A file `name` in a fresh temporary directory.
 fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("radsense-tradeoff-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("tmp");
-    d.join(name)
+    fresh_dir("tradeoff").join(name)
 }
 
 #[test]
