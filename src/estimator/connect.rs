@@ -35,7 +35,20 @@ impl Ctx<'_> {
     /// tests also compute the explicit reference weight and compare
     /// ([`mis::reference::check`]).
     #[inline]
-    pub(super) fn weight(&self, c: &Connection, e: Option<(&Vertex, &Vertex, &Edge)>) -> f64 {
+    pub(super) fn weight(
+        &self,
+        c: &Connection,
+        e: Option<(&Vertex, &Vertex, &Edge)>,
+        bin: u32,
+    ) -> f64 {
+        if self.direct_only(c, bin) {
+            if let Some(cell) = self.all_weights {
+                let out = &mut cell.borrow_mut().out;
+                out.clear();
+                out.extend_from_slice(&[1.0, 0.0, 0.0]);
+            }
+            return if c.s == 0 { 1.0 } else { 0.0 };
+        }
         if let Some(cell) = self.all_weights {
             let all = &mut *cell.borrow_mut();
             if self.est.only.is_none() && c.s + c.t <= WEIGHED_MAX_VERTICES {
@@ -70,6 +83,27 @@ impl Ctx<'_> {
         #[cfg(test)]
         mis::reference::check(self.dens, self.est, c, w);
         w
+    }
+
+    /// Whether connection `c` makes a two-vertex path (a sensor point and
+    /// an emitter point) in a bin that sees one uniform emitter over its
+    /// whole footprint (`SensorGroup::uniform_emitter`): there strategy
+    /// (0, 2) alone gets the path's MIS weight, 1, and (1, 1) and (2, 0)
+    /// get 0. Weights need only sum to one over the strategies that can
+    /// make each path, and (0, 2) can make every such path of the bin; the
+    /// bin follows from the path, so every strategy agrees on it
+    /// (docs/theory.md §6.2). (0, 2) is exact there, while (1, 1) splats
+    /// light samples a few at a time: a camera looking at a lamp.
+    #[inline]
+    pub(super) fn direct_only(&self, c: &Connection, bin: u32) -> bool {
+        c.s + c.t == 2
+            && self
+                .group
+                .uniform_emitter
+                .get(bin as usize)
+                .is_some_and(|&u| u)
+            && self.est.only.is_none()
+            && self.est.strategies.allows(0, 2)
     }
 
     /// Radiance (a point or spot light's intensity, a directional light's
@@ -196,7 +230,8 @@ impl Ctx<'_> {
             (cz * inv_d2, cy * inv_d2, cz * inv_d2 * cy)
         };
         let value = y.beta * ey.f * g * ez.f * z.beta;
-        if value == 0.0 {
+        if value == 0.0 || self.direct_only(c, bin) {
+            // A direct-only bin's (1, 1) weighs 0: no shadow ray.
             return None;
         }
         counters.rays += 1;
@@ -218,7 +253,7 @@ impl Ctx<'_> {
             z_pdf: ez.pdf,
             z_pdf_rev: ez.pdf_rev,
         };
-        Some((bin, value * self.weight(c, Some((y, z, &edge)))))
+        Some((bin, value * self.weight(c, Some((y, z, &edge)), bin)))
     }
 
     /// Strategy (s, t) with s, t ≥ 1: returns (bin, weighted contribution).

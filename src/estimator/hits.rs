@@ -22,7 +22,7 @@ impl Ctx<'_> {
             light0: None,
             sensor0: None,
         };
-        (le > 0.0).then(|| (eye[0].bin, z.beta * le * self.weight(&c, None)))
+        (le > 0.0).then(|| (eye[0].bin, z.beta * le * self.weight(&c, None, eye[0].bin)))
     }
 
     /// Strategy (s, 0): light vertex y_{s−1} lies on the sensor's surface.
@@ -49,6 +49,6 @@ impl Ctx<'_> {
             light0: None,
             sensor0: None,
         };
-        Some((b, y.beta * we * self.weight(&c, None)))
+        Some((b, y.beta * we * self.weight(&c, None, b)))
     }
 }

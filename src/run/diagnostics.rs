@@ -267,17 +267,35 @@ impl UnitRecord {
     }
 }
 
-/// Whether a unit records delegated shares: units u₀, u₀ + 128, u₀ + 256,
-/// … of its group ([`first_share_unit`]), a fixed subset of 1/128 of the
-/// units once a run has 128, so that the explicit weights of every
-/// strategy cost little (docs/performance.md). They all belong to one
+/// Whether a unit records delegated shares: units u₀, u₀ + k, u₀ + 2k, …
+/// of its group ([`first_share_unit`], k = [`share_units`]), a fixed
+/// subset of the units, so that the explicit weights of every strategy
+/// cost little (docs/performance.md). They all belong to one
 /// replicate ([`share_replicate`]), and every unit's shares are merged in
 /// plan order however the round runs, so the sums are the same for any
 /// thread count and any cut into shards.
 #[inline]
 pub fn records_shares(unit: &Unit) -> bool {
     let u0 = first_share_unit(unit.per_unit);
-    unit.index >= u0 && (unit.index - u0).is_multiple_of(SHARE_UNITS)
+    unit.index >= u0 && (unit.index - u0).is_multiple_of(share_units(unit.per_unit))
+}
+
+/// The units from one share unit to the next in a group of `per_unit`
+/// iterations per unit: 128, or 32 when a unit holds fewer than
+/// [`SHARE_ITERATIONS`] iterations (a camera's units hold one). A share
+/// unit gives each bin as many share samples as it records iterations, so
+/// a camera pixel would otherwise have one below 148 samples per pixel,
+/// and none at all whenever that one sample was 0 (a pixel of sky half
+/// hidden by a bar): then a strategy that holds part of its value and has
+/// not contributed cannot be seen. Both are multiples of the replicate
+/// count, so that the share units all belong to one replicate.
+pub fn share_units(per_unit: u64) -> u64 {
+    let r = crate::run::tally::REPLICATES as u64;
+    if per_unit < SHARE_ITERATIONS {
+        r
+    } else {
+        4 * r
+    }
 }
 
 /// The first unit of a group of `per_unit` iterations per unit that
@@ -307,10 +325,6 @@ pub fn share_stride(per_unit: u64) -> u64 {
 
 /// The fewest iterations of a full share unit that record shares.
 pub const SHARE_ITERATIONS: u64 = 32;
-
-/// One unit in this many records shares (a multiple of the replicate
-/// count, so that they all belong to one replicate).
-pub const SHARE_UNITS: u64 = 4 * crate::run::tally::REPLICATES as u64;
 
 /// The record of a group: counts and maxima of all its units, shares of
 /// its share units.
@@ -528,8 +542,9 @@ mod tests {
     /// The first share unit is the earliest at whose end a bin can hold
     /// MIN_NONZERO samples: before it every bin is flagged for too few
     /// samples, so shares there would be paid for and never read. Later
-    /// share units follow every 128 units, all in one replicate, and a
-    /// share unit records at least 32 iterations, evenly spaced.
+    /// share units follow every 128 units (every 32 for units of fewer
+    /// than 32 iterations), all in one replicate, and a share unit records
+    /// at least 32 iterations, evenly spaced.
     #[test]
     fn shares_begin_where_a_bin_can_first_be_trusted() {
         for per_unit in 1..=2048u64 {
@@ -544,14 +559,16 @@ mod tests {
                 per_unit,
             };
             let share: Vec<u64> = (0..600).filter(|&i| records_shares(&unit(i))).collect();
-            assert_eq!(share, [u0, u0 + 128, u0 + 256, u0 + 384, u0 + 512]);
+            let k = if per_unit < SHARE_ITERATIONS { 32 } else { 128 };
+            let expected: Vec<u64> = (0..).map(|j| u0 + j * k).take_while(|&i| i < 600).collect();
+            assert_eq!(share, expected, "{per_unit}");
             assert!(share
                 .iter()
                 .all(|&i| unit(i).replicate() == share_replicate(per_unit)));
             let mut rec = UnitRecord::default();
-            rec.start(1, &unit(u0 + 128));
+            rec.start(1, &unit(u0 + k));
             let its = (0..per_unit)
-                .filter(|&k| rec.wants_weights((u0 + 128) * per_unit + k))
+                .filter(|&i| rec.wants_weights((u0 + k) * per_unit + i))
                 .count() as u64;
             assert!(its >= SHARE_ITERATIONS.min(per_unit), "{per_unit}: {its}");
             assert!(its <= 2 * SHARE_ITERATIONS, "{per_unit}: {its}");

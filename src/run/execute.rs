@@ -358,7 +358,7 @@ pub fn run_piece(
     }
     // The records' counts and maxima do not depend on the order units add
     // to them: one lock per group, taken once per unit. The MIS shares
-    // (one unit in 128 has them) are collected and added in unit order.
+    // (one unit in 32 or 128 has them) are collected and added in unit order.
     let totals: Vec<Mutex<Totals>> = groups
         .iter_mut()
         .map(|g| Mutex::new(std::mem::take(&mut g.record.totals)))

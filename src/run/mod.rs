@@ -460,9 +460,9 @@ mod tests {
         let scene =
             crate::scene::load_texts(&scene_text, "default", sensors, "cam").expect("scene");
         let settings = Settings::fixed(Strategies::Bdpt, 3, 64);
-        // Unit 33 records no MIS shares, unit 147 does (19 + 128: units of
-        // one iteration begin at unit 19; and so replays the weights of
-        // every strategy).
+        // Unit 33 records no MIS shares, unit 147 does (19 + 4 · 32: units
+        // of one iteration begin at unit 19 and record every 32nd; and so
+        // replays the weights of every strategy).
         for index in [33, 147] {
             let unit = Unit {
                 group: 0,

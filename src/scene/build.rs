@@ -12,6 +12,7 @@ use crate::light::{
     goniometric::GoniometricLight, point::PointLight, spot::SpotLight, Light, Lights,
 };
 use crate::math::distribution::Discrete;
+use crate::sensor::SensorKind;
 use glam::DVec3;
 
 fn shape_prims(g: &ShapeGeometry) -> Vec<Shape> {
@@ -221,7 +222,7 @@ impl Scene {
         // A margin keeps the environment's disk strictly outside everything.
         radius = if radius > 0.0 { radius * 1.001 } else { 1.0 };
         let lights = Lights::new(lights, center, radius);
-        Ok(Scene {
+        let mut scene = Scene {
             geometry,
             shapes,
             materials,
@@ -234,6 +235,13 @@ impl Scene {
             bands: desc.bands.clone(),
             band: desc.band,
             responses: sensors.sensors.iter().map(|s| s.response.clone()).collect(),
-        })
+        };
+        for g in 0..scene.sensors.len() {
+            if let SensorKind::Camera(cam) = &scene.sensors[g].kind {
+                let uniform = scene.uniform_emitter_pixels(cam);
+                scene.sensors[g].uniform_emitter = uniform;
+            }
+        }
+        Ok(scene)
     }
 }

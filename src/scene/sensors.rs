@@ -154,6 +154,7 @@ pub(super) fn build_sensor(
         name: s.name.clone(),
         kind,
         unit,
+        uniform_emitter: Vec::new(),
     }
 }
 

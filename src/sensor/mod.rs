@@ -78,6 +78,11 @@ pub struct SensorGroup {
     pub kind: SensorKind,
     /// Unit of its measurements.
     pub unit: Unit,
+    /// Per bin (cameras; empty for the other sensors): whether the bin
+    /// sees one emitter of uniform radiance over its whole footprint
+    /// (`Scene::uniform_emitter_pixels`), where strategy (0, 2) alone
+    /// weighs the two-vertex paths (docs/theory.md §6.2).
+    pub uniform_emitter: Vec<bool>,
 }
 
 impl SensorGroup {

@@ -422,3 +422,63 @@ fn the_error_of_an_image_sum_comes_from_the_replicates() {
         );
     }
 }
+
+/// A pinhole looking at a black two-sided lamp (L = 2) in front of a white
+/// wall that the lamp lights: pixels wholly inside the lamp's image see
+/// one uniform emitter, the rest see the lamp's edge or the lit wall.
+fn lamp_in_view() -> Scene {
+    let scene = r#"{ "materials": { "black": { "type": "diffuse", "reflectance": 0 },
+        "white": { "type": "diffuse", "reflectance": 0.8 } },
+      "shapes": [
+        { "name": "lamp", "type": "rectangle", "center": [0, 0, 3], "u": [1, 0, 0], "v": [0, -0.7, 0],
+          "material": "black", "emission": { "radiance": 2.0 }, "two_sided": true },
+        { "name": "wall", "type": "rectangle", "center": [0, 0, 3.5], "u": [5, 0, 0], "v": [0, -5, 0],
+          "material": "white" } ] }"#;
+    let sensors = r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, 0, 0],
+        "look_at": [0, 0, 1], "up": [0, 1, 0], "fov_deg": 60, "resolution": [16, 12] } ] }"#;
+    load_texts(scene, "lamp", sensors, "s").expect("loads")
+}
+
+/// Inside the lamp's image strategy (0, 2) alone weighs the direct view
+/// (docs/theory.md §6.2): those pixels read L = 2 exactly, with a zero
+/// error bar (to rounding), under bdpt and path; the edge and wall pixels keep the
+/// balance heuristic, and every pixel agrees with light tracing, which
+/// has no (0, 2).
+#[test]
+fn pixels_inside_a_lamp_read_its_radiance_exactly() {
+    let scene = lamp_in_view();
+    let inside = &scene.sensors[0].uniform_emitter;
+    // The lamp spans |x| ≤ 1/(3 tan 30°) = 0.577 of the half-width and
+    // 0.7/(3 · 0.75 tan 30°) = 0.539 of the half-height: 9 of 16 columns
+    // and 6 of 12 rows hold at least a partial lamp pixel, 8 × 6 wholly.
+    let marked: Vec<usize> = (0..inside.len()).filter(|&b| inside[b]).collect();
+    let cols = |c: std::ops::Range<usize>, r: std::ops::Range<usize>| -> Vec<usize> {
+        r.flat_map(|j| c.clone().map(move |i| j * 16 + i)).collect()
+    };
+    assert_eq!(marked, cols(4..12, 3..9), "pixels inside the lamp");
+    let light = measure(&scene, Strategies::Light, 5, 4096).remove(0);
+    for s in [Strategies::Bdpt, Strategies::Path] {
+        let px = measure(&scene, s, 5, 256).remove(0);
+        for &b in &marked {
+            let (v, e) = px[b];
+            // Exact but for rounding in the sums.
+            assert!(
+                (v - 2.0).abs() <= 1e-12 && e <= 1e-12,
+                "{} [{b}] = {v} ± {e}",
+                s.name()
+            );
+            let (vl, el) = light[b];
+            assert!(
+                (vl - 2.0).abs() <= 4.0 * el && (vl - 2.0).abs() <= 0.05,
+                "light [{b}] {vl} ± {el}"
+            );
+        }
+        let rest: Vec<usize> = (0..px.len()).filter(|b| !inside[*b]).collect();
+        let pick = |img: &[(f64, f64)]| rest.iter().map(|&b| img[b]).collect::<Vec<_>>();
+        check_agree(
+            &format!("{} vs light, outside the lamp", s.name()),
+            &pick(&px),
+            &pick(&light),
+        );
+    }
+}

@@ -370,18 +370,54 @@ fn lambert_rect(l: f64, c: [f64; 3], a: f64, b: f64, p: [f64; 3]) -> f64 {
     0.5 * l * sum.abs()
 }
 
-/// Row 6: sky pixels of a camera at 256 spp under a uniform sky (L = 1):
-/// strategy (1, 1) holds a few per cent of each sky pixel and lands in it
-/// a few times; pixels it missed read low with a tiny σ and must say so.
-#[test]
-fn sky_pixels_that_light_tracing_missed_say_so() {
+/// A camera (40 × 20 pixels, 30° across) under a uniform sky (L = 1) over
+/// a grey disk: each of the 10 sky rows is seen past a bar across the
+/// middle half of the row, 5 m away, emitting `bar` (0: black). A sky
+/// pixel reads (1 + bar)/2 and is not one uniform emitter (where (0, 2)
+/// alone would be exact, docs/theory.md §6.2).
+fn sky_past_bars(bar: f64) -> radsense::scene::Scene {
+    // Tangent-plane pixels of height h; at depth 5 m an offset τ is 5τ m.
+    let t_y = (15f64).to_radians().tan() * 20.0 / 40.0;
+    let h = 2.0 * t_y / 20.0;
+    let emission = if bar > 0.0 {
+        format!(r#", "emission": {{ "radiance": {bar} }}"#)
+    } else {
+        String::new()
+    };
+    let bars: Vec<String> = (0..10)
+        .map(|j| {
+            let tc = t_y - (j as f64 + 0.5) * h;
+            format!(
+                r#"{{ "name": "bar{j}", "type": "rectangle", "center": [0, 5, {}], "u": [3, 0, 0],
+                "v": [0, 0, {}], "material": "black"{emission} }}"#,
+                1.5 + 5.0 * tc,
+                5.0 * 0.25 * h
+            )
+        })
+        .collect();
     let scene = load(
-        r#"{ "materials": { "g": { "type": "diffuse", "reflectance": 0.3 } },
-          "shapes": [ { "name": "ground", "type": "disk", "center": [0, 0, 0], "normal": [0, 0, 1], "radius": 20, "material": "g" } ],
-          "lights": [ { "type": "environment", "radiance": 1.0 } ] }"#,
+        &format!(
+            r#"{{ "materials": {{ "g": {{ "type": "diffuse", "reflectance": 0.3 }},
+                "black": {{ "type": "diffuse", "reflectance": 0 }} }},
+              "shapes": [ {{ "name": "ground", "type": "disk", "center": [0, 0, 0], "normal": [0, 0, 1], "radius": 20, "material": "g" }}, {} ],
+              "lights": [ {{ "type": "environment", "radiance": 1.0 }} ] }}"#,
+            bars.join(", ")
+        ),
         r#"{ "sensors": [ { "name": "cam", "type": "thin_lens", "position": [0, 0, 1.5], "look_at": [0, 10, 1.5],
           "up": [0, 0, 1], "fov_deg": 30, "resolution": [40, 20] } ] }"#,
     );
+    // (Rows 10–15 look below the horizon, past the disk's rim, at sky.)
+    assert!(scene.sensors[0].uniform_emitter[..400].iter().all(|u| !u));
+    scene
+}
+
+/// Row 6: sky pixels of a camera at 128 and 256 spp, each seen past a bar
+/// of radiance L/2 ([`sky_past_bars`]): strategy (1, 1) holds a few per
+/// cent of each sky pixel and lands in it a few times; pixels it missed
+/// read low with a tiny σ and must say so.
+#[test]
+fn sky_pixels_that_light_tracing_missed_say_so() {
+    let scene = sky_past_bars(0.5);
     let mut missed = 0;
     for (spp, sampler) in [(128, SamplerKind::Sobol), (256, SamplerKind::Independent)] {
         let mut s = settings(Strategies::Bdpt, 1, spp);
@@ -389,11 +425,27 @@ fn sky_pixels_that_light_tracing_missed_say_so() {
         let rs = measure(&scene, &s);
         // The upper half of the image is sky.
         for r in rs.iter().filter(|r| r.bin < 400) {
-            assert!(r.honest(1.0, 4.0, 0.1), "{spp}: {r:?}");
+            assert!(r.honest(0.75, 4.0, 0.1), "{spp}: {r:?}");
             missed += usize::from(r.reason.contains("strategy (1,1)"));
         }
     }
     assert!(missed > 0, "some sky pixel is flagged for (1,1)");
+}
+
+/// The same behind black bars: half of every sky pixel's samples are 0,
+/// so a pixel's MIS-share samples may all be 0 and tell nothing about
+/// (1, 1). With one share unit in 128 a quarter of these pixels read
+/// low, unflagged, at 128 spp (100 of 400; docs/physics.md,
+/// "Diagnostics"); with one in 32 for cameras, none.
+#[test]
+fn sky_pixels_behind_black_bars_have_their_shares() {
+    let scene = sky_past_bars(0.0);
+    for spp in [128, 256] {
+        let rs = measure(&scene, &settings(Strategies::Bdpt, 1, spp));
+        for r in rs.iter().filter(|r| r.bin < 400) {
+            assert!(r.honest(0.5, 4.0, 0.1), "{spp}: {r:?}");
+        }
+    }
 }
 
 /// False alarms are failures too: the smooth cases stay `ok`.
