@@ -85,9 +85,9 @@ impl Scene {
     /// get all their MIS weight from strategy (0, 2) (docs/theory.md §6.2).
     /// A pixel wrongly marked (an occluder between the rays) costs
     /// variance, never bias: any partition of unity over the strategies is
-    /// unbiased. Cost: one ray per pixel, and where some pixel centre sees
-    /// an emitter one more per pixel corner and lens point (neighbouring
-    /// pixels share their corners).
+    /// unbiased. Cost: one ray per pixel, and one per corner and lens point
+    /// of the pixels whose centre sees an emitter (neighbouring pixels
+    /// share their corners).
     pub fn uniform_emitter_pixels(&self, cam: &ThinLens) -> Vec<bool> {
         let centre = cam.lens_point([0.5, 0.5]);
         let seen: Vec<Option<f64>> = (0..cam.bins())
@@ -109,6 +109,14 @@ impl Scene {
             .into_par_iter()
             .map(|k| {
                 let (i, j) = (k % (w + 1), k / (w + 1));
+                // Only the corners of pixels whose centre sees an emitter.
+                let near = (i.saturating_sub(1)..=i.min(w - 1)).any(|pi| {
+                    (j.saturating_sub(1)..=j.min(h - 1))
+                        .any(|pj| seen[(pj * w + pi) as usize].is_some())
+                });
+                if !near {
+                    return None;
+                }
                 let (pi, pj) = (i.min(w - 1), j.min(h - 1));
                 let u = [f64::from(i - pi), f64::from(j - pj)];
                 let first = self.radiance_seen(cam, pj * w + pi, &lenses[0], u)?;
