@@ -30,8 +30,10 @@ pub struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    /// The MIS weight of connection `c` (with edge `e` if it has one):
-    /// 1 for a strategy run alone, else the O(1) recursive weight. Unit
+    /// The MIS weight of connection `c` (with edge `e` if it has one,
+    /// landing in `bin`): 1 for a strategy run alone, 1 or 0 for a
+    /// two-vertex path in a direct-only bin ([`Ctx::direct_only`]), else
+    /// the O(1) recursive weight. Unit
     /// tests also compute the explicit reference weight and compare
     /// ([`mis::reference::check`]).
     #[inline]

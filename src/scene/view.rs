@@ -71,10 +71,19 @@ impl Scene {
     /// light. A partly covered pixel at an emitter's edge may go either
     /// way; the preview's percentile absorbs the few of those.
     pub fn pixels_seeing_emitters(&self, cam: &ThinLens) -> Vec<bool> {
+        self.radiance_at_centres(cam)
+            .iter()
+            .map(Option::is_some)
+            .collect()
+    }
+
+    /// Per pixel of `cam`: [`Scene::radiance_seen`] through the pixel
+    /// centre from the lens centre.
+    fn radiance_at_centres(&self, cam: &ThinLens) -> Vec<Option<f64>> {
         let centre = cam.lens_point([0.5, 0.5]);
         (0..cam.bins())
             .into_par_iter()
-            .map(|bin| self.radiance_seen(cam, bin, &centre, [0.5, 0.5]).is_some())
+            .map(|bin| self.radiance_seen(cam, bin, &centre, [0.5, 0.5]))
             .collect()
     }
 
@@ -89,19 +98,20 @@ impl Scene {
     /// of the pixels whose centre sees an emitter (neighbouring pixels
     /// share their corners).
     pub fn uniform_emitter_pixels(&self, cam: &ThinLens) -> Vec<bool> {
-        let centre = cam.lens_point([0.5, 0.5]);
-        let seen: Vec<Option<f64>> = (0..cam.bins())
-            .into_par_iter()
-            .map(|bin| self.radiance_seen(cam, bin, &centre, [0.5, 0.5]))
-            .collect();
+        let seen = self.radiance_at_centres(cam);
         if seen.iter().all(Option::is_none) {
             return vec![false; seen.len()];
         }
-        let lenses: Vec<EndpointPoint> = if cam.is_pinhole() {
-            vec![centre]
+        // A pinhole has one lens point, the centre (LENS_POINTS[0]).
+        let lenses_used = if cam.is_pinhole() {
+            1
         } else {
-            LENS_POINTS.iter().map(|&u| cam.lens_point(u)).collect()
+            LENS_POINTS.len()
         };
+        let lenses: Vec<EndpointPoint> = LENS_POINTS[..lenses_used]
+            .iter()
+            .map(|&u| cam.lens_point(u))
+            .collect();
         let (w, h) = (cam.width, cam.height);
         // Corner (i, j), 0 ≤ i ≤ w, 0 ≤ j ≤ h, is a corner of pixel
         // (min(i, w − 1), min(j, h − 1)) at film offset (i − that, j − that).

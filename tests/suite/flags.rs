@@ -424,10 +424,17 @@ fn sky_pixels_that_light_tracing_missed_say_so() {
         s.sampler = sampler;
         let rs = measure(&scene, &s);
         // The upper half of the image is sky.
+        let mut ok = 0;
         for r in rs.iter().filter(|r| r.bin < 400) {
             assert!(r.honest(0.75, 4.0, 0.1), "{spp}: {r:?}");
             missed += usize::from(r.reason.contains("strategy (1,1)"));
+            ok += usize::from(r.status == "ok");
         }
+        println!("{spp} spp: {ok} of 400 sky pixels ok");
+        assert!(
+            ok >= 150,
+            "{spp} spp: only {ok} sky pixels ok: flags cannot stand in for estimates"
+        );
     }
     assert!(missed > 0, "some sky pixel is flagged for (1,1)");
 }
@@ -442,9 +449,16 @@ fn sky_pixels_behind_black_bars_have_their_shares() {
     let scene = sky_past_bars(0.0);
     for spp in [128, 256] {
         let rs = measure(&scene, &settings(Strategies::Bdpt, 1, spp));
-        for r in rs.iter().filter(|r| r.bin < 400) {
+        let sky: Vec<_> = rs.iter().filter(|r| r.bin < 400).collect();
+        for r in &sky {
             assert!(r.honest(0.5, 4.0, 0.1), "{spp}: {r:?}");
         }
+        let ok = sky.iter().filter(|r| r.status == "ok").count();
+        println!("{spp} spp: {ok} of 400 sky pixels ok");
+        assert!(
+            ok >= 150,
+            "{spp} spp: only {ok} sky pixels ok: flags cannot stand in for estimates"
+        );
     }
 }
 
