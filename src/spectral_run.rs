@@ -9,8 +9,8 @@ use crate::input::InputError;
 use crate::output::channels::{channel_rows, BandRow};
 use crate::output::{self, Row};
 use crate::run::auto::{run_auto, run_chosen, Choice};
-use crate::run::{RunResult, Settings};
-use crate::scene::Scene;
+use crate::run::{components, GroupResult, RunResult, Settings};
+use crate::scene::{bands, Scene};
 use crate::sensor::response::{self, Channel};
 
 /// The seed of band `band`: the run's seed for band 0 (a one-band run is
@@ -135,18 +135,46 @@ pub fn band_rows(scene: &Scene, run: &RunResult) -> Vec<BandRow> {
         .collect()
 }
 
+/// How the bands of a spectral scene are measured (`--band-paths`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BandPaths {
+    /// One run whose paths every band shares, where the scene allows it
+    /// (`scene/bands.rs`; else as [`BandPaths::Separate`]).
+    #[default]
+    Shared,
+    /// One run per band, each with its own seed: independent bands.
+    Separate,
+}
+
 /// Run every band: `first` is the scene at band 0, `load(b)` loads band
 /// b, and `run_band(b, scene, settings)` runs one band (a progress bar,
 /// `run::run`, or `--estimator auto`, which swaps the scene's groups in
-/// and out and so takes it mutably).
+/// and out and so takes it mutably). With [`BandPaths::Shared`] and a
+/// scene whose bands can share paths, `run_band` is called once, with
+/// b = the band count, on the sampling scene of all bands.
 pub fn run_bands(
     mut first: Scene,
     settings: &Settings,
+    paths: BandPaths,
     load: &dyn Fn(usize) -> Result<Scene, InputError>,
     run_band: &mut dyn FnMut(usize, &mut Scene, &Settings) -> RunResult,
 ) -> Result<SpectralRun, SpectralError> {
     let count = first.bands.len().max(1);
     let labels = band_labels(&first);
+    let mut unshared = None;
+    if count > 1 && paths == BandPaths::Shared {
+        let channels = channels_of(&first);
+        match bands::sampling_scene(first, count, load, &channels)? {
+            Ok(mut scene) => {
+                let run = run_band(count, &mut scene, settings);
+                return Ok(shared_run(scene, channels, run, &labels));
+            }
+            Err((back, why)) => {
+                first = back;
+                unshared = Some(why);
+            }
+        }
+    }
     let (mut result, bands, seeds) = each_band(count, settings, &mut |b, s| {
         let mut loaded;
         let scene = if b == 0 {
@@ -169,6 +197,11 @@ pub fn run_bands(
                 .time
                 .map_or(String::new(), |t| format!("; --time {t} s shared: each band an even share of what the bands before it left"))
         ));
+        if let Some(why) = unshared {
+            result.partial_reach.push(format!(
+                "the bands cannot share paths: {why} (docs/physics.md, \"Spectra\")"
+            ));
+        }
     }
     Ok(SpectralRun {
         channels: channels_of(&first),
@@ -177,6 +210,73 @@ pub fn run_bands(
         labels,
         result,
     })
+}
+
+/// The results of a run of a sampling scene (`scene/bands.rs`), whose
+/// groups tally one set of bins per channel (`run/components.rs`): each
+/// channel becomes a band of its own rows, which the channel takes alone
+/// (weight 1), so its value, standard error and verdict are its own.
+fn shared_run(
+    scene: Scene,
+    channels: Vec<Vec<Channel>>,
+    mut result: RunResult,
+    labels: &[String],
+) -> SpectralRun {
+    let width = channels.iter().map(Vec::len).max().unwrap_or(0);
+    let bands: Vec<Vec<BandRow>> = (0..width)
+        .map(|k| {
+            let groups = scene
+                .sensors
+                .iter()
+                .zip(&result.groups)
+                .zip(&channels)
+                .map(|((g, r), cs)| {
+                    let n = g.bins() as usize;
+                    if k < cs.len() {
+                        components::component(r, k, n)
+                    } else {
+                        // Not read: the group has no channel k.
+                        GroupResult::new(n, Some("no such channel"))
+                    }
+                })
+                .collect();
+            let view = RunResult {
+                groups,
+                counters: result.counters,
+                paths: result.paths,
+                time_s: result.time_s,
+                partial_reach: Vec::new(),
+                auto: result.auto.clone(),
+                interrupted: result.interrupted,
+            };
+            band_rows(&scene, &view)
+        })
+        .collect();
+    let channels: Vec<Vec<Channel>> = channels
+        .into_iter()
+        .map(|cs| {
+            cs.into_iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    let mut weights = vec![0.0; width];
+                    weights[k] = 1.0;
+                    Channel { weights, ..c }
+                })
+                .collect()
+        })
+        .collect();
+    result.partial_reach.push(format!(
+        "spectral scene: {} bands ({}), measured by one run whose paths every band shares: each path is sampled in the scene of the bands' largest reflectances and emissions and carries a vector of band throughputs, and every channel is tallied from its own samples, so its standard error includes the bands' correlation (docs/physics.md, \"Spectra\")",
+        labels.len(),
+        labels.join(", ")
+    ));
+    SpectralRun {
+        scene,
+        channels,
+        bands,
+        labels: vec![String::new(); width],
+        result,
+    }
 }
 
 /// The label of every band (`""` for a grey scene's one band).
@@ -220,6 +320,8 @@ pub struct AutoBands {
     chosen: Option<Vec<Choice>>,
     /// The first band's label, and the scene's band count.
     first: (String, usize),
+    /// Whether the pilots ran on a scene whose bands share paths.
+    shared: bool,
 }
 
 impl AutoBands {
@@ -236,6 +338,7 @@ impl AutoBands {
         }
         let r = run_auto(scene, settings, progress);
         self.chosen = Some(r.auto.clone());
+        self.shared = scene.band_tables.is_some();
         self.first = (
             scene.bands.first().map(|b| b.label()).unwrap_or_default(),
             scene.bands.len(),
@@ -246,9 +349,16 @@ impl AutoBands {
     /// The note a run of several bands adds (none before a band ran, or
     /// with one band: then auto is the grey run's).
     pub fn note(&self) -> Option<String> {
-        (self.chosen.is_some() && self.first.1 > 1).then(|| format!(
-            "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
-            self.first.0
-        ))
+        if self.chosen.is_none() || self.first.1 < 2 {
+            return None;
+        }
+        Some(if self.shared {
+            "--estimator auto: each sensor group's estimator was chosen by pilots of the one run that every band shares, on its channels".to_string()
+        } else {
+            format!(
+                "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
+                self.first.0
+            )
+        })
     }
 }

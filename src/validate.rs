@@ -263,9 +263,13 @@ pub fn with_case_rows<R>(
         sensors_path.display().to_string(),
     );
     let load = |b: usize| crate::scene::load::load_texts_band(&st, &sn, &nt, &nn, b);
-    let spectral = crate::spectral_run::run_bands(scene, settings, &load, &mut |_, sc, s| {
-        run::run(sc, s, &mut |_, _| {})
-    })
+    let spectral = crate::spectral_run::run_bands(
+        scene,
+        settings,
+        Default::default(),
+        &load,
+        &mut |_, sc, s| run::run(sc, s, &mut |_, _| {}),
+    )
     .map_err(|e| match e {
         crate::spectral_run::SpectralError::Input(e) => e,
         crate::spectral_run::SpectralError::Interrupted(..) => InputError {

@@ -272,20 +272,25 @@ fn run_scene(
             pool.install(|| {
                 let load = |b: usize| load_texts_band(&st, &sn, &nt, &nn, b);
                 let mut bands = radsense::spectral_run::AutoBands::default();
-                let mut run =
-                    radsense::spectral_run::run_bands(sc, &s, &load, &mut |_, scene, st| {
+                let mut run = radsense::spectral_run::run_bands(
+                    sc,
+                    &s,
+                    Default::default(),
+                    &load,
+                    &mut |_, scene, st| {
                         if auto {
                             bands.run(scene, st, &mut |_, _| {})
                         } else {
                             run::run(scene, st, &mut |_, _| {})
                         }
-                    })
-                    .map_err(|e| match e {
-                        radsense::spectral_run::SpectralError::Input(e) => e.to_string(),
-                        radsense::spectral_run::SpectralError::Interrupted(..) => {
-                            "interrupted".to_string()
-                        }
-                    })?;
+                    },
+                )
+                .map_err(|e| match e {
+                    radsense::spectral_run::SpectralError::Input(e) => e.to_string(),
+                    radsense::spectral_run::SpectralError::Interrupted(..) => {
+                        "interrupted".to_string()
+                    }
+                })?;
                 run.result.partial_reach.extend(bands.note());
                 let rows = run.rows();
                 let mut out = Vec::new();

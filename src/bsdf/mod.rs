@@ -18,6 +18,7 @@
 //! vertex normals, the shading normal with the rule of [`shading`]
 //! (docs/theory.md §11).
 
+pub mod band;
 pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;

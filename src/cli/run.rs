@@ -44,6 +44,14 @@ enum SamplerArg {
     Independent,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum BandPathsArg {
+    /// One run whose paths every band shares, where the scene allows it.
+    Shared,
+    /// One run per band, each with its own seed (independent bands).
+    Separate,
+}
+
 #[derive(Args, Debug)]
 pub(super) struct RunArgs {
     /// Scene file (JSON). Without it, the embedded default scene is used.
@@ -74,6 +82,10 @@ pub(super) struct RunArgs {
     /// Sampler for the leading dimensions: scrambled Sobol' (randomised QMC) or independent.
     #[arg(long, value_enum, default_value = "sobol")]
     sampler: SamplerArg,
+    /// Spectral scenes: shared (one run; each path carries a throughput
+    /// per band, docs/physics.md "Spectra") or separate (one run per band).
+    #[arg(long, value_enum, default_value = "shared")]
+    band_paths: BandPathsArg,
     /// Use only strategy S,T, unweighted (verification).
     #[arg(long, value_name = "S,T")]
     strategy: Option<String>,
@@ -551,5 +563,9 @@ fn run_spectral(
         max_memory: a.max_memory,
         auto: a.estimator == EstimatorArg::Auto,
         previews: previews.map(|t| (t, look)),
+        band_paths: match a.band_paths {
+            BandPathsArg::Shared => crate::spectral_run::BandPaths::Shared,
+            BandPathsArg::Separate => crate::spectral_run::BandPaths::Separate,
+        },
     })
 }

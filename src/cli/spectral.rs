@@ -9,7 +9,7 @@ use super::{pool, Failure};
 use crate::output::{image, preview};
 use crate::run::Settings;
 use crate::scene::load::{load_texts_band, read_text};
-use crate::spectral_run::{run_bands, AutoBands, SpectralError};
+use crate::spectral_run::{run_bands, AutoBands, BandPaths, SpectralError};
 use std::io::IsTerminal;
 use std::path::Path;
 
@@ -32,6 +32,8 @@ pub(super) struct Request<'a> {
     pub(super) auto: bool,
     /// `--preview`: the planned files and their look.
     pub(super) previews: Option<(Vec<preview::Target>, preview::Look)>,
+    /// `--band-paths`.
+    pub(super) band_paths: BandPaths,
 }
 
 /// The scene and sensor texts, read once, from which the bands beyond the
@@ -88,6 +90,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         max_memory,
         auto,
         previews,
+        band_paths,
     } = req;
     let Loaded {
         scene,
@@ -106,7 +109,10 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     let mut auto_bands = AutoBands::default();
     let mut run_band = |b: usize, scene: &mut crate::scene::Scene, s: &Settings| {
         if !outputs.quiet && count > 1 {
-            eprintln!("radsense: band {}/{count}: {}", b + 1, labels[b]);
+            match labels.get(b) {
+                Some(label) => eprintln!("radsense: band {}/{count}: {label}", b + 1),
+                None => eprintln!("radsense: {count} bands, one run: the bands share paths"),
+            }
         }
         if auto {
             return pool.install(|| {
@@ -128,7 +134,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
     crate::run::interrupt::install();
     // A signal ends the band being run; the run then stops (see below).
     crate::run::interrupt::set_exit_on_signal(false);
-    let outcome = run_bands(scene, &settings, &load, &mut run_band);
+    let outcome = run_bands(scene, &settings, band_paths, &load, &mut run_band);
     crate::run::interrupt::set_exit_on_signal(true);
     let mut run = match outcome {
         Ok(run) => run,

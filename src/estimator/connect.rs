@@ -27,6 +27,8 @@ pub struct Ctx<'a> {
     /// Where to leave the weights of every strategy of each short path
     /// (the run's diagnostics), if asked for.
     pub(super) all_weights: Option<&'a RefCell<AllWeights>>,
+    /// The band throughput vectors, in a scene whose bands share paths.
+    pub(super) bands: Option<super::bands::BandCtx<'a>>,
 }
 
 impl Ctx<'_> {
@@ -246,6 +248,9 @@ impl Ctx<'_> {
         };
         if !visible {
             return None;
+        }
+        if let Some(bands) = &self.bands {
+            bands.join(self.scene, y, z, c.s, c.t, w);
         }
         let edge = Edge {
             to_z,

@@ -22,7 +22,13 @@ impl Ctx<'_> {
             light0: None,
             sensor0: None,
         };
-        (le > 0.0).then(|| (eye[0].bin, z.beta * le * self.weight(&c, None, eye[0].bin)))
+        if le <= 0.0 {
+            return None;
+        }
+        if let (Some(bands), Some(l)) = (&self.bands, self.dens.light_of(z)) {
+            bands.hit_light(t, l);
+        }
+        Some((eye[0].bin, z.beta * le * self.weight(&c, None, eye[0].bin)))
     }
 
     /// Strategy (s, 0): light vertex y_{s−1} lies on the sensor's surface.
@@ -49,6 +55,9 @@ impl Ctx<'_> {
             light0: None,
             sensor0: None,
         };
+        if let Some(bands) = &self.bands {
+            bands.hit_sensor(s);
+        }
         Some((b, y.beta * we * self.weight(&c, None, b)))
     }
 }

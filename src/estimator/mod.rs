@@ -2,6 +2,7 @@
 //! (docs/theory.md §6–7). Path tracing (s ≤ 1) and light tracing (t ≤ 1) are
 //! subsets of the same strategies, with their own exact MIS weights.
 
+mod bands;
 pub mod connect;
 mod hits;
 pub mod mis;
@@ -203,6 +204,8 @@ pub struct Scratch {
     /// 1, 2, 3, …: every s, for shorter light subpaths.
     ramp: Vec<usize>,
     weights: RefCell<AllWeights>,
+    /// The band throughput vectors (a scene whose bands share paths).
+    bands: bands::BandScratch,
 }
 
 /// The buffers of [`mis::reference::weights`] and its result for the
@@ -236,6 +239,10 @@ pub struct Contribution<'a> {
     /// gives this path (0 where it cannot make it; they sum to 1); empty
     /// otherwise, and for a strategy run alone (`--strategy`).
     pub weights: &'a [f64],
+    /// In a scene whose bands share paths (`scene/bands.rs`): per band,
+    /// the factor that turns `value` into that band's contribution
+    /// (`estimator/bands.rs`); empty otherwise.
+    pub bands: &'a [f64],
 }
 
 /// Light subpaths longer than this are joined through the list of their
@@ -298,6 +305,7 @@ impl Tracer<'_> {
             light_ends,
             ramp,
             weights,
+            bands: band_scratch,
         } = scratch;
         eye.clear();
         light.clear();
@@ -339,28 +347,33 @@ impl Tracer<'_> {
                 mis::prepare(light, hittable, est.heuristic);
             }
         }
+        // The band vectors' prefixes (docs/physics.md, "Spectra").
+        let band_ctx = scene.band_tables.as_deref().map(|tables| {
+            bands::prefix(scene, tables, eye, &mut band_scratch.eye);
+            bands::prefix(scene, tables, light, &mut band_scratch.light);
+            bands::BandCtx {
+                tables,
+                eye: &band_scratch.eye,
+                light: &band_scratch.light,
+                out: &band_scratch.out,
+            }
+        });
+        let band_out = &band_scratch.out;
+        let shared = band_ctx.is_some();
         let weights = &*weights;
         let mut emit = |b: u32, v: f64, s: usize, t: usize, counters: &mut Counters| {
             if v.is_finite() {
                 if v != 0.0 {
-                    if all_weights {
-                        let all = weights.borrow();
-                        splat(&Contribution {
-                            bin: b,
-                            value: v,
-                            s,
-                            t,
-                            weights: &all.out,
-                        });
-                    } else {
-                        splat(&Contribution {
-                            bin: b,
-                            value: v,
-                            s,
-                            t,
-                            weights: &[],
-                        });
-                    }
+                    let all = all_weights.then(|| weights.borrow());
+                    let ratios = shared.then(|| band_out.borrow());
+                    splat(&Contribution {
+                        bin: b,
+                        value: v,
+                        s,
+                        t,
+                        weights: all.as_ref().map_or(&[], |a| &a.out),
+                        bands: ratios.as_ref().map_or(&[], |r| &r[..]),
+                    });
                 }
             } else {
                 counters.nonfinite += 1;
@@ -373,6 +386,7 @@ impl Tracer<'_> {
             dens: &dens,
             group: g,
             all_weights: all_weights.then_some(weights),
+            bands: band_ctx,
         };
         // Only vertices that can end an edge are joined (`Ctx::connect`
         // returns nothing for the others before it reads a random number):

@@ -165,6 +165,15 @@ impl GoniometricLight {
         lo + t * (hi - lo)
     }
 
+    /// Multiply every intensity, and so Φ, by `k` ≥ 0: the sampling
+    /// distribution (proportional to the intensities) is unchanged.
+    pub fn scale(&mut self, k: f64) {
+        for v in &mut self.values {
+            *v *= k;
+        }
+        self.power *= k;
+    }
+
     /// Φ = Σ Φ_ij of eq. (G3) [W], exact for the interpolant (G2).
     pub fn power(&self) -> f64 {
         self.power

@@ -150,6 +150,30 @@ impl Light {
         }
     }
 
+    /// The same light with its emission (radiance, intensity or
+    /// irradiance) times `k` ≥ 0, and so its power: how the bands of a
+    /// spectral scene differ, where paths are shared by the bands
+    /// (`scene/bands.rs`). `None` for an area light whose radiance varies
+    /// over it by a texture, which one factor cannot turn into another
+    /// band's.
+    pub fn scaled(&self, k: f64) -> Option<Light> {
+        let mut out = self.clone();
+        match &mut out {
+            Light::Area(a) => {
+                if a.varying.as_ref().is_some_and(|v| v.texture.is_some()) {
+                    return None;
+                }
+                a.radiance *= k;
+            }
+            Light::Point(p) => p.intensity *= k,
+            Light::Spot(p) => p.intensity *= k,
+            Light::Goniometric(g) => g.scale(k),
+            Light::Directional(d) => d.irradiance *= k,
+            Light::Environment(e) => e.radiance *= k,
+        }
+        Some(out)
+    }
+
     /// Whether the light cannot be hit (s = 0 is impossible for it): a
     /// delta position (point, spot, goniometric) or a delta direction
     /// (directional).

@@ -180,10 +180,11 @@ fn run_groups(
                 partial.push(note);
             }
         }
-        let mut group =
-            r.groups.into_iter().next().unwrap_or_else(|| {
-                GroupResult::new(g.bins() as usize, Some("the group did not run"))
-            });
+        let mut group = r
+            .groups
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| GroupResult::new(g.tally_bins(), Some("the group did not run")));
         group.flags.extend(disagreements(&pilots));
         results.push(group);
         choices.push(match chosen {

@@ -518,6 +518,7 @@ mod tests {
                             s,
                             t,
                             weights: w,
+                            bands: &[],
                         },
                     );
                 }

@@ -17,6 +17,7 @@
 //! record (`run/diagnostics.rs`): the same additions in the same order as
 //! one thread tracing the unit alone.
 
+use super::components::{spread, Mix};
 use super::diagnostics::{add_shares, Totals, UnitRecord};
 use super::plan::Unit;
 use super::{GroupResult, Settings};
@@ -78,7 +79,7 @@ pub fn pieces(scene: &Scene, plan: &[Unit], stoppable: bool) -> Vec<Piece> {
             });
             continue;
         }
-        let bins = u64::from(scene.sensors[u.group as usize].bins());
+        let bins = scene.sensors[u.group as usize].tally_bins() as u64;
         match out.last_mut() {
             Some(last)
                 if !last.tiled
@@ -149,14 +150,16 @@ pub fn run_unit(
     (sums, rec): (&mut Vec<f64>, &mut UnitRecord),
     counters: &mut Counters,
 ) {
-    let bins = scene.sensors[unit.group as usize].bins();
+    let group = &scene.sensors[unit.group as usize];
+    let bins = group.bins();
     sums.clear();
-    sums.resize(bins as usize, 0.0);
-    rec.start(bins as usize, &unit);
+    sums.resize(group.tally_bins(), 0.0);
+    rec.start(group.tally_bins(), &unit);
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
     };
+    let mix = Mix::of(scene, unit.group);
     for it in unit.first..unit.first + unit.count {
         let all_weights = rec.wants_weights(it);
         for b in 0..bins {
@@ -170,8 +173,10 @@ pub fn run_unit(
                 counters,
                 all_weights,
                 &mut |c| {
-                    sums[c.bin as usize] += c.value;
-                    rec.record(it, c);
+                    spread(mix.as_ref(), c, &mut |c| {
+                        sums[c.bin as usize] += c.value;
+                        rec.record(it, c);
+                    })
                 },
             );
         }
@@ -220,11 +225,13 @@ pub fn run_unit_tiled(
     (sums, rec): (&mut Vec<f64>, &mut UnitRecord),
     bufs: &mut Vec<TileBuf>,
 ) -> Counters {
-    let bins = scene.sensors[unit.group as usize].bins();
+    let group = &scene.sensors[unit.group as usize];
+    let bins = group.bins();
     sums.clear();
-    sums.resize(bins as usize, 0.0);
-    rec.start(bins as usize, &unit);
+    sums.resize(group.tally_bins(), 0.0);
+    rec.start(group.tally_bins(), &unit);
     let share_its = rec.share_iterations();
+    let mix = Mix::of(scene, unit.group);
     let tracer = Tracer {
         scene,
         est: &settings.estimator,
@@ -264,14 +271,17 @@ pub fn run_unit_tiled(
                         &mut |c| {
                             let w_start = weights.len() as u32;
                             weights.extend_from_slice(c.weights);
-                            records.push(Made {
-                                it,
-                                bin: c.bin,
-                                value: c.value,
-                                s: c.s as u32,
-                                t: c.t as u32,
-                                w_start,
-                                w_end: weights.len() as u32,
+                            let w_end = weights.len() as u32;
+                            spread(mix.as_ref(), c, &mut |c| {
+                                records.push(Made {
+                                    it,
+                                    bin: c.bin,
+                                    value: c.value,
+                                    s: c.s as u32,
+                                    t: c.t as u32,
+                                    w_start,
+                                    w_end,
+                                })
                             });
                         },
                     );
@@ -289,6 +299,7 @@ pub fn run_unit_tiled(
                         s: m.s as usize,
                         t: m.t as usize,
                         weights: &buf.weights[m.w_start as usize..m.w_end as usize],
+                        bands: &[],
                     },
                 );
             }

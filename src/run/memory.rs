@@ -111,7 +111,12 @@ fn check_with(
             let camera = matches!(g.kind, SensorKind::Camera(_));
             (
                 g.name.as_str(),
-                group_bytes_held(u64::from(g.bins()), threads, camera, h.count_ones() as u64),
+                group_bytes_held(
+                    g.tally_bins() as u64,
+                    threads,
+                    camera,
+                    h.count_ones() as u64,
+                ),
             )
         })
         .collect();

@@ -9,6 +9,7 @@
 
 pub mod auto;
 pub mod checkpoint;
+pub mod components;
 pub mod diagnostics;
 pub mod execute;
 pub mod hash;
@@ -425,7 +426,12 @@ pub fn finish(scene: &Scene, settings: &Settings, state: State) -> RunResult {
         }
         for b in 0..g.bins() as usize {
             if let Some(why) = near::near_surface(scene, g, &settings.estimator, b, r.tally.n) {
-                r.flags.push((b as u32, trust::Problem::NearSurface(why)));
+                // On each of the bin's components (`components`).
+                for k in 0..g.components as usize {
+                    let bin = (k * g.bins() as usize + b) as u32;
+                    r.flags
+                        .push((bin, trust::Problem::NearSurface(why.clone())));
+                }
             }
         }
     }

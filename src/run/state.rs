@@ -70,7 +70,7 @@ impl State {
             .iter()
             .zip(&held)
             .map(|(g, &mask)| {
-                let bins = g.bins() as usize;
+                let bins = g.tally_bins();
                 let mut r =
                     GroupResult::new(bins, reach::unreachable(scene, g, &settings.estimator));
                 if mask != ALL_REPLICATES {
@@ -136,11 +136,11 @@ impl State {
             ));
         }
         for (gi, (g, r)) in scene.sensors.iter().zip(self.groups.iter_mut()).enumerate() {
-            if r.tally.bins() != g.bins() as usize {
+            if r.tally.bins() != g.tally_bins() {
                 return Err(format!(
                     "sensor {:?} has {} bins, the state {}",
                     g.name,
-                    g.bins(),
+                    g.tally_bins(),
                     r.tally.bins()
                 ));
             }

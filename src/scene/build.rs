@@ -56,6 +56,11 @@ impl Scene {
         let mut prims = Vec::new();
         let mut shapes = Vec::new();
         let mut lights = Vec::new();
+        // A light that emits nothing is left out of a grey scene; a band's
+        // scene keeps it (with power 0, never chosen), so that every band
+        // of a spectral scene has the same lights at the same indices and
+        // the same bounding sphere, as shared paths need (`bands.rs`).
+        let keep = |emitted: f64| emitted > 0.0 || desc.band.is_some();
         for (i, s) in desc.shapes.iter().enumerate() {
             let first = prims.len() as u32;
             let parts = shape_prims(&s.geometry);
@@ -69,7 +74,7 @@ impl Scene {
                 });
             }
             let light = match s.emission {
-                Some(radiance) if radiance > 0.0 => {
+                Some(radiance) if keep(radiance) => {
                     let prim_dist = Discrete::new(&areas).ok_or_else(|| InputError {
                         file: desc.file.clone(),
                         field: format!("shapes[{i}]"),
@@ -105,7 +110,7 @@ impl Scene {
                     position,
                     intensity,
                 } => {
-                    if *intensity > 0.0 {
+                    if keep(*intensity) {
                         lights.push(Light::Point(PointLight {
                             position: *position,
                             intensity: *intensity,
@@ -118,7 +123,7 @@ impl Scene {
                     intensity,
                     half_angle_deg,
                 } => {
-                    if *intensity > 0.0 {
+                    if keep(*intensity) {
                         lights.push(Light::Spot(SpotLight::new(
                             *position,
                             *direction,
@@ -139,15 +144,20 @@ impl Scene {
                     // The table over the whole C range; a light that emits
                     // nothing (multiplier 0, an all-zero table) is left out.
                     let (c, rows) = luminaire.expanded();
-                    if let Some(g) = GoniometricLight::new(
+                    let scale = multiplier * watts_per_candela;
+                    let dark_band = scale == 0.0 && keep(0.0);
+                    if let Some(mut g) = GoniometricLight::new(
                         *position,
                         *direction,
                         *up,
                         &c,
                         &luminaire.vertical_deg,
                         &rows,
-                        multiplier * watts_per_candela,
+                        if dark_band { 1.0 } else { scale },
                     ) {
+                        if dark_band {
+                            g.scale(0.0);
+                        }
                         lights.push(Light::Goniometric(g));
                     }
                 }
@@ -155,7 +165,7 @@ impl Scene {
                     direction,
                     irradiance,
                 } => {
-                    if *irradiance > 0.0 {
+                    if keep(*irradiance) {
                         lights.push(Light::Directional(DirectionalLight {
                             direction: *direction,
                             irradiance: *irradiance,
@@ -163,7 +173,7 @@ impl Scene {
                     }
                 }
                 LightDesc::Environment { radiance } => {
-                    if *radiance > 0.0 {
+                    if keep(*radiance) {
                         lights.push(Light::Environment(Environment {
                             radiance: *radiance,
                         }));
@@ -235,6 +245,7 @@ impl Scene {
             bands: desc.bands.clone(),
             band: desc.band,
             responses: sensors.sensors.iter().map(|s| s.response.clone()).collect(),
+            band_tables: None,
         };
         for g in 0..scene.sensors.len() {
             if let SensorKind::Camera(cam) = &scene.sensors[g].kind {

@@ -5,6 +5,7 @@
 //! gives the BSDF at a point (textures, shading normals); [`view`] says
 //! which pixels of a camera see an emitter directly (for previews).
 
+pub mod bands;
 pub mod build;
 mod lens;
 pub mod load;
@@ -66,6 +67,9 @@ pub struct Scene {
     pub band: Option<usize>,
     /// Per sensor group: its spectral response, if the file gives one.
     pub responses: Vec<Option<crate::input::ResponseDesc>>,
+    /// A sampling scene's per-band factors, whose paths every band shares
+    /// ([`bands`]); `None` for a grey scene or one band's scene.
+    pub band_tables: Option<Arc<bands::BandTables>>,
 }
 
 impl Scene {

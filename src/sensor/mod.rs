@@ -83,9 +83,23 @@ pub struct SensorGroup {
     /// (`Scene::uniform_emitter_pixels`), where strategy (0, 2) alone
     /// weighs the two-vertex paths (docs/theory.md §6.2).
     pub uniform_emitter: Vec<bool>,
+    /// Sets of bins the group's tally holds: 1, or in a scene whose
+    /// bands share paths its channels, one set each (channel-major,
+    /// `scene/bands.rs`).
+    pub components: u32,
+    /// With several components: their weights over the scene's bands,
+    /// component × band (row-major); empty otherwise.
+    pub mix: Vec<f64>,
 }
 
 impl SensorGroup {
+    /// The bins of the group's tally: [`SensorGroup::bins`] times its
+    /// [`SensorGroup::components`].
+    #[inline]
+    pub fn tally_bins(&self) -> usize {
+        self.bins() as usize * self.components as usize
+    }
+
     /// Number of bins (measurements).
     pub fn bins(&self) -> u32 {
         match &self.kind {

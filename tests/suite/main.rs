@@ -44,6 +44,7 @@ mod sensor_errors;
 mod shards;
 mod spectral;
 mod spectral_inputs;
+mod spectral_shared;
 mod spectral_signals;
 mod stopping;
 mod sweeps;

@@ -7,12 +7,13 @@ use crate::support::run::{fresh_dir, radsense, text};
 use radsense::estimator::Strategies;
 use radsense::run::Settings;
 use radsense::scene::load::load_texts_band;
-use radsense::spectral_run::{run_bands, SpectralRun};
+use radsense::spectral_run::{run_bands, BandPaths, SpectralRun};
 use radsense::spectrum::{blackbody, cie};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
 
-/// Run a spectral scene (JSON values) band by band through the library.
+/// Run a spectral scene (JSON values) through the library, its bands
+/// sharing paths where they can.
 pub(crate) fn spectral(
     scene: &Value,
     sensors: &Value,
@@ -20,12 +21,25 @@ pub(crate) fn spectral(
     seed: u64,
     spp: u64,
 ) -> SpectralRun {
+    spectral_with(scene, sensors, strategies, seed, spp, BandPaths::Shared)
+}
+
+/// [`spectral`] with the bands measured as `paths` says.
+pub(crate) fn spectral_with(
+    scene: &Value,
+    sensors: &Value,
+    strategies: Strategies,
+    seed: u64,
+    spp: u64,
+    paths: BandPaths,
+) -> SpectralRun {
     let (st, nt) = (scene.to_string(), sensors.to_string());
     let load = |b: usize| load_texts_band(&st, "s.json", &nt, "n.json", b);
     let first = load(0).expect("loads");
     run_bands(
         first,
         &Settings::fixed(strategies, seed, spp),
+        paths,
         &load,
         &mut |_, scene, s| radsense::run::run(scene, s, &mut |_, _| {}),
     )
@@ -185,18 +199,15 @@ fn photopic_and_xyz_of_a_two_band_furnace() {
     check("Z", &row(&run, "meter", 0, Some("Z")), weigh(z));
 }
 
-/// A spectrally flat scene gives the grey answer in every band; its first
-/// band runs with the grey run's seed, so it is the grey run bit for bit.
+/// A spectrally flat scene gives the grey answer in every band. Sharing
+/// paths, every band is the grey run bit for bit (the sampling scene is the
+/// grey scene and every band ratio is 1). One run per band: the first band
+/// runs with the grey run's seed, so it is the grey run bit for bit, and the
+/// others have their own samples.
 #[test]
 fn flat_spectrum_is_the_grey_answer_in_every_band() {
     let bands = json!([[380, 450], [450, 520], [520, 600], [600, 700]]);
-    let flat = spectral(
-        &furnace(Some(bands), json!(0.5), json!(1.0)),
-        &furnace_sensors(Value::Null),
-        Strategies::Bdpt,
-        11,
-        8000,
-    );
+    let scene = furnace(Some(bands), json!(0.5), json!(1.0));
     let grey = spectral(
         &furnace(None, json!(0.5), json!(1.0)),
         &furnace_sensors(Value::Null),
@@ -209,34 +220,45 @@ fn flat_spectrum_is_the_grey_answer_in_every_band() {
         g.iter().all(|r| r.channel.is_none()),
         "a grey run has no channels"
     );
-    let grey_meter = g
-        .iter()
-        .find(|r| r.sensor == "meter")
-        .and_then(|r| r.value)
-        .expect("grey");
-    for band in ["380-450 nm", "450-520 nm", "520-600 nm", "600-700 nm"] {
-        let m = row(&flat, "meter", 0, Some(band));
-        check(&format!("flat meter {band}"), &m, 2.0);
-        if band == "380-450 nm" {
-            assert_eq!(
-                m.0.to_bits(),
-                grey_meter.to_bits(),
-                "band 0 is the grey run"
-            );
-        } else {
-            // The other bands have their own seeds: identical scenes, other
-            // samples, so the variances of a channel may add.
-            assert_ne!(
-                m.0.to_bits(),
-                grey_meter.to_bits(),
-                "{band} reran band 0's samples"
-            );
-        }
-        check(
-            &format!("flat fluence {band}"),
-            &row(&flat, "fluence", 0, Some(band)),
-            8.0 * PI,
+    let grey_of = |sensor: &str| {
+        let r = g.iter().find(|r| r.sensor == sensor).expect("grey row");
+        (r.value.expect("value"), r.std_error.expect("σ"))
+    };
+    for paths in [BandPaths::Shared, BandPaths::Separate] {
+        let flat = spectral_with(
+            &scene,
+            &furnace_sensors(Value::Null),
+            Strategies::Bdpt,
+            11,
+            8000,
+            paths,
         );
+        for band in ["380-450 nm", "450-520 nm", "520-600 nm", "600-700 nm"] {
+            let m = row(&flat, "meter", 0, Some(band));
+            check(&format!("{paths:?}: flat meter {band}"), &m, 2.0);
+            let f = row(&flat, "fluence", 0, Some(band));
+            check(&format!("{paths:?}: flat fluence {band}"), &f, 8.0 * PI);
+            let (gm, gs) = grey_of("meter");
+            if paths == BandPaths::Shared || band == "380-450 nm" {
+                // The value bit for bit; σ to rounding (a channel's σ is
+                // √((w σ)²) of its band's).
+                assert_eq!(
+                    m.0.to_bits(),
+                    gm.to_bits(),
+                    "{paths:?} {band}: not the grey run"
+                );
+                assert!(
+                    (m.1 - gs).abs() <= 1e-12 * gs,
+                    "{paths:?} {band}: σ {} vs {gs}",
+                    m.1
+                );
+                assert_eq!(f.0.to_bits(), grey_of("fluence").0.to_bits());
+            } else {
+                // Identical scenes, other samples: the variances of a
+                // channel may add.
+                assert_ne!(m.0.to_bits(), gm.to_bits(), "{band} reran band 0's samples");
+            }
+        }
     }
 }
 
@@ -285,12 +307,15 @@ fn blackbody_photopic_total_is_its_luminous_efficacy() {
             json!(0.0),
             json!({"blackbody_k": t, "scale": 2.0}),
         );
+        // The bands share paths: each path's 47 band values are one
+        // sample, so the channel has the grey run's relative error, at a
+        // 47th of the cost of one run per band.
         let run = spectral(
             &scene,
             &furnace_sensors(json!("photopic")),
             Strategies::Path,
             1,
-            2048,
+            8192,
         );
         let (v, s, _) = row(&run, "meter", 0, Some("V"));
         let exact = blackbody::luminous_efficacy(t) * 2.0;
@@ -429,40 +454,54 @@ fn stopping_rules_hold_for_every_channel() {
     let mut settings = Settings::fixed(Strategies::Bdpt, 5, 1);
     settings.stop.spp = None;
     settings.stop.rel_error = Some(0.01);
-    let run = run_bands(
-        load(0).expect("loads"),
-        &settings,
-        &load,
-        &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
-    )
-    .expect("runs");
-    let rows = run.rows();
-    assert_eq!(rows.len(), 3 + 1 + 3);
-    for r in &rows {
-        let (v, s) = (r.value.expect("value"), r.std_error.expect("σ"));
-        assert!(
-            r.status() == "ok" && s <= 0.01 * v,
-            "{} {:?}: {v} ± {s}",
-            r.sensor,
-            r.channel
-        );
+    for paths in [BandPaths::Shared, BandPaths::Separate] {
+        let run = run_bands(
+            load(0).expect("loads"),
+            &settings,
+            paths,
+            &load,
+            &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
+        )
+        .expect("runs");
+        let rows = run.rows();
+        assert_eq!(rows.len(), 3 + 1 + 3);
+        for r in &rows {
+            let (v, s) = (r.value.expect("value"), r.std_error.expect("σ"));
+            assert!(
+                r.status() == "ok" && s <= 0.01 * v,
+                "{paths:?}: {} {:?}: {v} ± {s}",
+                r.sensor,
+                r.channel
+            );
+        }
     }
-    // A time budget: the bands together take about it.
+    // A time budget: one run of the shared bands takes about it; one run
+    // per band, the bands together.
     let mut timed = Settings::fixed(Strategies::Bdpt, 5, 1);
     timed.stop.spp = None;
     timed.stop.time = Some(0.6);
-    let run = run_bands(load(0).expect("loads"), &timed, &load, &mut |_, sc, s| {
-        radsense::run::run(sc, s, &mut |_, _| {})
-    })
-    .expect("runs");
-    assert!(
-        run.result.time_s < 0.6 * 3.0,
-        "3 bands of a 0.6 s budget took {} s",
-        run.result.time_s
-    );
-    assert!(run
-        .result
-        .partial_reach
-        .iter()
-        .any(|n| n.contains("--time 0.6 s shared")));
+    for (paths, limit) in [
+        (BandPaths::Shared, 0.6 * 1.5),
+        (BandPaths::Separate, 0.6 * 3.0),
+    ] {
+        let run = run_bands(
+            load(0).expect("loads"),
+            &timed,
+            paths,
+            &load,
+            &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
+        )
+        .expect("runs");
+        assert!(
+            run.result.time_s < limit,
+            "{paths:?}: 3 bands of a 0.6 s budget took {} s",
+            run.result.time_s
+        );
+        let shared_note = run
+            .result
+            .partial_reach
+            .iter()
+            .any(|n| n.contains("--time 0.6 s shared"));
+        assert_eq!(shared_note, paths == BandPaths::Separate);
+    }
 }

@@ -8,7 +8,7 @@ use crate::support::run::{fresh_dir, radsense, text};
 use radsense::estimator::Strategies;
 use radsense::run::Settings;
 use radsense::scene::load::load_texts_band;
-use radsense::spectral_run::run_bands;
+use radsense::spectral_run::{run_bands, BandPaths};
 use serde_json::{json, Value};
 
 /// Bad input: each error names the file and the field.
@@ -287,6 +287,7 @@ fn goniometric_light_keeps_its_candela_in_a_spectral_scene() {
         let run = run_bands(
             load(0).expect("loads"),
             &Settings::fixed(Strategies::Bdpt, 1, 64),
+            BandPaths::Shared,
             &load,
             &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
         )
@@ -344,13 +345,28 @@ fn options_a_spectral_run_cannot_take_are_refused() {
     );
 }
 
-/// `--estimator auto` on a spectral scene: band 1's pilots choose each
-/// group's estimator, every band runs with it, the output says so (the
-/// `auto` array, a note), and the channels of the two-band furnace read
-/// their exact values (scenes/analytic/exact.json) within 4σ and 2 %.
+/// `--estimator auto` on a spectral scene: the pilots (of band 1, one run
+/// per band; of the one run, sharing paths) choose each group's
+/// estimator, every band runs with it, the output says so (the `auto`
+/// array, a note), and the channels of the two-band furnace read their
+/// exact values (scenes/analytic/exact.json) within 4σ and 2 %.
 #[test]
 fn auto_chooses_on_the_first_band_for_every_band() {
-    let dir = fresh_dir("spectral-auto");
+    for (paths, note) in [
+        ("separate", "chosen by the pilots of band 1"),
+        (
+            "shared",
+            "chosen by pilots of the one run that every band shares",
+        ),
+    ] {
+        auto_in_band_paths(paths, note);
+    }
+}
+
+/// `--estimator auto` on the two-band furnace with `--band-paths paths`:
+/// the output says how the estimators were chosen (`note`).
+fn auto_in_band_paths(paths: &str, note: &str) {
+    let dir = fresh_dir(&format!("spectral-auto-{paths}"));
     let out = dir.join("auto.json");
     let o = radsense(&[
         "run",
@@ -359,6 +375,8 @@ fn auto_chooses_on_the_first_band_for_every_band() {
         "sensors/analytic/spectral_furnace.json",
         "--estimator",
         "auto",
+        "--band-paths",
+        paths,
         "--spp",
         "6000",
         "-q",
@@ -375,7 +393,7 @@ fn auto_chooses_on_the_first_band_for_every_band() {
         assert!(["bdpt", "path", "light"].contains(&e), "{c}");
     }
     let notes = v["notes"].to_string();
-    assert!(notes.contains("chosen by the pilots of band 1"), "{notes}");
+    assert!(notes.contains(note), "{paths}: {notes}");
     let exact = [
         ("meter", "400-500 nm", 2.0),
         ("probe", "400-500 nm", 2.0 * std::f64::consts::PI),
@@ -396,7 +414,7 @@ fn auto_chooses_on_the_first_band_for_every_band() {
         let d = (x - want).abs();
         assert!(
             d <= 4.0 * s && d <= 0.02 * want,
-            "{sensor} {channel}: {x} ± {s}, exact {want}"
+            "{paths}: {sensor} {channel}: {x} ± {s}, exact {want}"
         );
     }
 }

@@ -1,7 +1,9 @@
-//! A signal during a spectral run (docs/physics.md, "Spectra"): before
-//! the last band nothing is written, since every channel needs every band,
-//! and the exit names the band; during the last band the rows are written
-//! marked "interrupted", with the exit and message of a grey run (130).
+//! A signal during a spectral run (docs/physics.md, "Spectra"). One run
+//! per band (`--band-paths separate`): before the last band nothing is
+//! written, since every channel needs every band, and the exit names the
+//! band; during the last band the rows are written marked "interrupted",
+//! with the exit and message of a grey run (130). Bands sharing paths are
+//! one run, and a signal is a grey run's.
 
 use crate::support::run::{command, fresh_dir, text};
 use std::io::{BufRead, BufReader, Read};
@@ -20,7 +22,8 @@ fn two_band_scene(dir: &Path) -> String {
 }
 
 /// Start a run and read its standard error until the line announcing
-/// band `band` of 2; return the child and what it said so far.
+/// band `band` of 2 (0: the one run of the shared bands); return the
+/// child and what it said so far.
 fn run_until_band(args: &[&str], band: usize) -> (Child, String) {
     let mut child = command(args)
         .stdout(Stdio::null())
@@ -29,7 +32,10 @@ fn run_until_band(args: &[&str], band: usize) -> (Child, String) {
         .expect("spawns");
     let mut err = BufReader::new(child.stderr.take().expect("stderr"));
     let mut said = String::new();
-    let wanted = format!("radsense: band {band}/2:");
+    let wanted = match band {
+        0 => "radsense: 2 bands, one run".to_string(),
+        _ => format!("radsense: band {band}/2:"),
+    };
     loop {
         let mut line = String::new();
         let n = err.read_line(&mut line).expect("reads");
@@ -61,8 +67,9 @@ fn interrupt(mut child: Child, said: &mut String) -> Option<i32> {
 }
 
 /// Run the two-band room in a fresh directory under the stopping rule
-/// `stop` with `-o out.json`, and interrupt it once band `band` has
-/// started: the directory, the output path and what the run said.
+/// `stop` with `-o out.json`, one run per band, and interrupt it once
+/// band `band` has started (0: sharing paths, once the run has started):
+/// the directory, the output path and what the run said.
 fn interrupted_at(tag: &str, stop: [&str; 2], band: usize) -> (PathBuf, PathBuf, String) {
     let dir = fresh_dir(tag);
     let scene = two_band_scene(&dir);
@@ -76,6 +83,8 @@ fn interrupted_at(tag: &str, stop: [&str; 2], band: usize) -> (PathBuf, PathBuf,
         sensors,
         stop[0],
         stop[1],
+        "--band-paths",
+        if band == 0 { "shared" } else { "separate" },
         "-o",
         o,
     ];
@@ -102,9 +111,21 @@ fn a_signal_before_the_last_band_writes_nothing_and_says_which_band() {
 fn a_signal_in_the_last_band_writes_the_rows_marked_interrupted() {
     // Each band gets half of the 6 s: band 2 starts after about 3 s.
     let (_, out, said) = interrupted_at("spectral-sig-2", ["--time", "6"], 2);
+    interrupted_rows(&out, &said);
+}
+
+#[test]
+fn a_signal_in_a_run_of_shared_bands_writes_the_rows_marked_interrupted() {
+    let (_, out, said) = interrupted_at("spectral-sig-3", ["--spp", "100000000"], 0);
+    interrupted_rows(&out, &said);
+}
+
+/// The output `out` of an interrupted run, and what it said: every row
+/// marked, the note and the message of an interrupted grey run.
+fn interrupted_rows(out: &Path, said: &str) {
     assert!(said.contains("radsense: interrupted by SIGINT"), "{said}");
     let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(out).expect("written")).expect("json");
     assert_eq!(v["interrupted"], true);
     let notes = v["notes"].as_array().expect("notes");
     assert!(notes
