@@ -167,7 +167,7 @@ pub fn run_bands(
         match bands::sampling_scene(first, count, load, &channels)? {
             Ok(mut scene) => {
                 let run = run_band(count, &mut scene, settings);
-                return Ok(shared_run(scene, channels, run, &labels));
+                return Ok(shared_run(scene, run));
             }
             Err((back, why)) => {
                 first = back;
@@ -216,66 +216,97 @@ pub fn run_bands(
 /// groups tally one set of bins per channel (`run/components.rs`): each
 /// channel becomes a band of its own rows, which the channel takes alone
 /// (weight 1), so its value, standard error and verdict are its own.
-fn shared_run(
-    scene: Scene,
-    channels: Vec<Vec<Channel>>,
-    mut result: RunResult,
-    labels: &[String],
-) -> SpectralRun {
-    let width = channels.iter().map(Vec::len).max().unwrap_or(0);
-    let bands: Vec<Vec<BandRow>> = (0..width)
-        .map(|k| {
-            let groups = scene
-                .sensors
-                .iter()
-                .zip(&result.groups)
-                .zip(&channels)
-                .map(|((g, r), cs)| {
-                    let n = g.bins() as usize;
-                    if k < cs.len() {
-                        components::component(r, k, n)
-                    } else {
-                        // Not read: the group has no channel k.
-                        GroupResult::new(n, Some("no such channel"))
-                    }
-                })
-                .collect();
-            let view = RunResult {
-                groups,
-                counters: result.counters,
-                paths: result.paths,
-                time_s: result.time_s,
-                partial_reach: Vec::new(),
-                auto: result.auto.clone(),
-                interrupted: result.interrupted,
-            };
-            band_rows(&scene, &view)
-        })
-        .collect();
-    let channels: Vec<Vec<Channel>> = channels
-        .into_iter()
-        .map(|cs| {
-            cs.into_iter()
-                .enumerate()
-                .map(|(k, c)| {
-                    let mut weights = vec![0.0; width];
-                    weights[k] = 1.0;
-                    Channel { weights, ..c }
-                })
-                .collect()
-        })
-        .collect();
-    result.partial_reach.push(format!(
+fn shared_run(scene: Scene, mut result: RunResult) -> SpectralRun {
+    let view = SharedView::of(&scene, &result);
+    result.partial_reach.push(shared_note(&scene));
+    SpectralRun {
+        scene,
+        channels: view.channels,
+        bands: view.bands,
+        labels: view.labels,
+        result,
+    }
+}
+
+/// The note of a run whose bands share paths.
+pub fn shared_note(scene: &Scene) -> String {
+    let labels = band_labels(scene);
+    format!(
         "spectral scene: {} bands ({}), measured by one run whose paths every band shares: each path is sampled in the scene of the bands' largest reflectances and emissions and carries a vector of band throughputs, and every channel is tallied from its own samples, so its standard error includes the bands' correlation (docs/physics.md, \"Spectra\")",
         labels.len(),
         labels.join(", ")
-    ));
-    SpectralRun {
-        scene,
-        channels,
-        bands,
-        labels: vec![String::new(); width],
-        result,
+    )
+}
+
+/// The rows of a sampling scene's run, as [`channel_rows`] reads them:
+/// per group its channels, each the one "band" it takes with weight 1,
+/// and those bands' rows.
+pub struct SharedView {
+    /// Per group, its channels (weights one-hot over `bands`).
+    pub channels: Vec<Vec<Channel>>,
+    /// Per channel index k, the rows of every group's channel k.
+    pub bands: Vec<Vec<BandRow>>,
+    /// Per band, `""`: a channel's problems need no band label.
+    pub labels: Vec<String>,
+}
+
+impl SharedView {
+    /// The view of `result`, a run of the sampling scene `scene`.
+    pub fn of(scene: &Scene, result: &RunResult) -> SharedView {
+        let channels = channels_of(scene);
+        let width = channels.iter().map(Vec::len).max().unwrap_or(0);
+        let bands: Vec<Vec<BandRow>> = (0..width)
+            .map(|k| {
+                let groups = scene
+                    .sensors
+                    .iter()
+                    .zip(&result.groups)
+                    .zip(&channels)
+                    .map(|((g, r), cs)| {
+                        let n = g.bins() as usize;
+                        if k < cs.len() {
+                            components::component(r, k, n)
+                        } else {
+                            // Not read: the group has no channel k.
+                            GroupResult::new(n, Some("no such channel"))
+                        }
+                    })
+                    .collect();
+                let view = RunResult {
+                    groups,
+                    counters: result.counters,
+                    paths: result.paths,
+                    time_s: result.time_s,
+                    partial_reach: Vec::new(),
+                    auto: result.auto.clone(),
+                    interrupted: result.interrupted,
+                };
+                band_rows(scene, &view)
+            })
+            .collect();
+        let channels = channels
+            .into_iter()
+            .map(|cs| {
+                cs.into_iter()
+                    .enumerate()
+                    .map(|(k, c)| {
+                        let mut weights = vec![0.0; width];
+                        weights[k] = 1.0;
+                        Channel { weights, ..c }
+                    })
+                    .collect()
+            })
+            .collect();
+        SharedView {
+            channels,
+            bands,
+            labels: vec![String::new(); width],
+        }
+    }
+
+    /// The rows: group, bin, channel.
+    pub fn rows<'a>(&'a self, scene: &'a Scene) -> Vec<Row<'a>> {
+        channel_rows(scene, &self.channels, &self.bands, &self.labels)
     }
 }
 
@@ -310,6 +341,9 @@ impl SpectralRun {
         channel_rows(&self.scene, &self.channels, &self.bands, &self.labels)
     }
 }
+
+/// The note of `--estimator auto` on bands that share paths.
+pub const AUTO_SHARED_NOTE: &str = "--estimator auto: each sensor group's estimator was chosen by pilots of the one run that every band shares, on its channels";
 
 /// `--estimator auto` over the bands (docs/physics.md, "Choosing the
 /// estimator"): the first band's pilots choose each group's estimator,
@@ -353,7 +387,7 @@ impl AutoBands {
             return None;
         }
         Some(if self.shared {
-            "--estimator auto: each sensor group's estimator was chosen by pilots of the one run that every band shares, on its channels".to_string()
+            AUTO_SHARED_NOTE.to_string()
         } else {
             format!(
                 "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",

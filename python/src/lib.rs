@@ -264,7 +264,7 @@ fn run_scene(
     if sc.is_spectral() {
         if shard.is_some() {
             return Err(input_error(
-                "a spectral scene (or a sensor with a spectral response) runs band by band: not with shard (docs/physics.md, \"Spectra\")",
+                "a spectral scene (or a sensor with a spectral response): not with shard from Python yet (the command line shards bands that share paths; docs/scaling.md)",
             ));
         }
         let ((sn, st), (nn, nt)) = (text_of(&scene)?, text_of(&sensors)?);

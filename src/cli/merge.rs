@@ -91,6 +91,25 @@ pub(super) fn cmd_merge(a: MergeArgs) -> Result<(), Failure> {
             eprintln!("radsense: warning: {w}");
         }
     }
+    // A spectral scene's shards ran its sampling scene: the bands sharing
+    // paths (one run per band takes no --shard).
+    let scene = if scene.is_spectral() {
+        let (s, n) = (Path::new(&h0.scene), Path::new(&h0.sensors));
+        let count = scene.bands.len();
+        let files = super::spectral::BandFiles::read((s, n), &scene, &h0.scene, &h0.sensors)?;
+        let channels = crate::spectral_run::channels_of(&scene);
+        match crate::scene::bands::sampling_scene(scene, count, &|b| files.load(b), &channels)? {
+            Ok(sampling) => sampling,
+            Err((_, why)) => {
+                return Err(usage(format!(
+                    "{}: a spectral scene whose bands cannot share paths ({why}) has no shards to merge",
+                    headers[0].0
+                )))
+            }
+        }
+    } else {
+        scene
+    };
     let previews = a
         .preview
         .as_deref()

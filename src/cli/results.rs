@@ -41,6 +41,9 @@ pub(super) fn write_outputs(
     previews: Option<(&[preview::Target], &preview::Look)>,
 ) -> Result<(), Failure> {
     let scene = &loaded.scene;
+    if scene.band_tables.is_some() {
+        return write_shared_outputs(a, loaded, settings, result, previews);
+    }
     let rows = output::rows(scene, result);
     let names = (loaded.scene_name.as_str(), loaded.sensors_name.as_str());
     write_vector(a, names, settings, result, &rows)?;
@@ -65,6 +68,48 @@ pub(super) fn write_outputs(
         for p in done.paths.iter().filter(|_| !a.quiet) {
             eprintln!("wrote {}", p.display());
         }
+    }
+    Ok(())
+}
+
+/// [`write_outputs`] for a run of a sampling scene, whose bands share
+/// paths: its channels' rows (`spectral_run::SharedView`), the note that
+/// says how the bands were measured, and each camera's channels in its
+/// images, plots and previews.
+fn write_shared_outputs(
+    a: &Outputs,
+    loaded: &Loaded,
+    settings: &Settings,
+    result: &RunResult,
+    previews: Option<(&[preview::Target], &preview::Look)>,
+) -> Result<(), Failure> {
+    let scene = &loaded.scene;
+    let mut result = result.clone();
+    result
+        .partial_reach
+        .push(crate::spectral_run::shared_note(scene));
+    let view = crate::spectral_run::SharedView::of(scene, &result);
+    let rows = view.rows(scene);
+    let names = (loaded.scene_name.as_str(), loaded.sensors_name.as_str());
+    write_vector(a, names, settings, &result, &rows)?;
+    if result.interrupted {
+        return Ok(());
+    }
+    let base = a.sensors.and_then(Path::parent);
+    let dest = a.views.images(base.unwrap_or(Path::new("")));
+    let mut written = output::image::write_channel_images(scene, &view.channels, &rows, dest)
+        .map_err(|message| Failure { code: 1, message })?;
+    written.extend(a.views.write_channel_plots(scene, &rows)?);
+    if let Some((targets, look)) = previews {
+        let done = preview::write_channel_previews(scene, &rows, targets, look)
+            .map_err(|message| Failure { code: 1, message })?;
+        for (name, why) in &done.skipped {
+            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
+        }
+        written.extend(done.paths);
+    }
+    for p in written.iter().filter(|_| !a.quiet) {
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

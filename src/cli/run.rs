@@ -357,7 +357,14 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
         eprintln!("radsense: warning: {w}");
     }
     if loaded.scene.is_spectral() {
-        return run_spectral(&a, settings, shard, loaded);
+        let files = a.scene.as_deref().zip(a.sensors.as_deref());
+        let wanted = a.band_paths == BandPathsArg::Shared && a.estimator != EstimatorArg::Radiosity;
+        loaded = match super::spectral::shared_bands(files, wanted, a.quiet, loaded)? {
+            // One run whose paths the bands share: a grey run's flow
+            // (checkpoints, shards, signals), its rows the channels'.
+            Ok(sampling) => sampling,
+            Err(loaded) => return run_spectral(&a, settings, shard, loaded),
+        };
     }
     if a.estimator == EstimatorArg::Radiosity {
         let base = a.sensors.as_deref().and_then(Path::parent);
@@ -427,6 +434,11 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
             result
                 .partial_reach
                 .push(crate::radiosity::AUTO_NOTE.to_string());
+        }
+        if loaded.scene.band_tables.is_some() {
+            result
+                .partial_reach
+                .push(crate::spectral_run::AUTO_SHARED_NOTE.to_string());
         }
         let previews = previews.as_deref().map(|t| (t, &look));
         let out = a.outputs();
@@ -510,9 +522,9 @@ fn plan_previews(a: &RunArgs, loaded: &Loaded) -> Result<Option<Vec<preview::Tar
         .map_err(usage)
 }
 
-/// A spectral scene, or sensors with a spectral response: the options it
-/// cannot take are refused before anything runs (docs/physics.md,
-/// "Spectra").
+/// A spectral scene, or sensors with a spectral response, measured one
+/// run per band: the options it cannot take are refused before anything
+/// runs (docs/physics.md, "Spectra").
 fn run_spectral(
     a: &RunArgs,
     settings: Settings,
@@ -525,8 +537,15 @@ fn run_spectral(
         ("--shard", shard.is_some()),
     ];
     if let Some((opt, _)) = refused.iter().find(|(_, on)| *on) {
+        let why = if loaded.scene.bands.len() < 2 {
+            "a scene of one band whose sensors have a spectral response (not yet)"
+        } else if a.band_paths == BandPathsArg::Separate {
+            "one run per band (--band-paths separate): each band is its own run"
+        } else {
+            "a scene whose textures keep its bands from sharing paths: each band is its own run"
+        };
         return Err(usage(format!(
-            "{opt}: not with a spectral scene or a sensor with a spectral response (yet): each band is its own run (docs/physics.md, \"Spectra\")"
+            "{opt}: not with {why} (docs/physics.md, \"Spectra\")"
         )));
     }
     let (Some(scene), Some(sensors)) = (a.scene.as_deref(), a.sensors.as_deref()) else {

@@ -1,7 +1,10 @@
 //! `radsense run` on a spectral scene, or with sensors that have a
-//! spectral response (docs/physics.md, "Spectra"): `crate::spectral_run` runs
-//! the bands, one progress bar each; the channels go to the usual outputs
-//! and camera EXRs get one channel per output.
+//! spectral response (docs/physics.md, "Spectra"). Bands that share paths
+//! ([`shared_bands`]) are one run of the sampling scene, through the grey
+//! run's flow (checkpoints, shards, signals); otherwise
+//! `crate::spectral_run` runs the bands one by one, one progress bar
+//! each ([`run_spectral`]). The channels go to the usual outputs and
+//! camera EXRs get one channel per output.
 
 use super::progress;
 use super::results::{write_vector, Loaded, Outputs};
@@ -143,7 +146,7 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
             return Err(Failure {
                 code: 128 + crate::run::interrupt::signal().unwrap_or(2),
                 message: format!(
-                    "interrupted during band {} of {n}: a spectral run's channels need every band, so nothing was written (spectral runs cannot be checkpointed yet)",
+                    "interrupted during band {} of {n}: a spectral run's channels need every band, so nothing was written (one run per band cannot be checkpointed: bands that share paths, the default where the scene allows it, can)",
                     b + 1
                 ),
             })
@@ -186,4 +189,49 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// A spectral scene of several bands that can share paths, read from
+/// `files` (scene, sensors), when `wanted` (`--band-paths shared` and a
+/// Monte Carlo estimator): its sampling scene (`scene/bands.rs`) in place
+/// of the band-0 scene, said on standard error unless `quiet`. `Err`
+/// gives `loaded` back for one run per band.
+pub(super) fn shared_bands(
+    files: Option<(&Path, &Path)>,
+    wanted: bool,
+    quiet: bool,
+    loaded: Loaded,
+) -> Result<Result<Loaded, Loaded>, Failure> {
+    let count = loaded.scene.bands.len();
+    let Some(files) = files else {
+        return Ok(Err(loaded));
+    };
+    if !wanted || count < 2 || crate::scene::bands::unshareable(&loaded.scene).is_some() {
+        return Ok(Err(loaded));
+    }
+    let Loaded {
+        scene,
+        scene_name,
+        sensors_name,
+    } = loaded;
+    let texts = BandFiles::read(files, &scene, &scene_name, &sensors_name)?;
+    let channels = crate::spectral_run::channels_of(&scene);
+    let shared = crate::scene::bands::sampling_scene(scene, count, &|b| texts.load(b), &channels)?;
+    Ok(match shared {
+        Ok(scene) => {
+            if !quiet {
+                eprintln!("radsense: {count} bands, one run: the bands share paths");
+            }
+            Ok(Loaded {
+                scene,
+                scene_name,
+                sensors_name,
+            })
+        }
+        Err((scene, _)) => Err(Loaded {
+            scene,
+            scene_name,
+            sensors_name,
+        }),
+    })
 }

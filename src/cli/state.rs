@@ -76,7 +76,7 @@ pub(super) fn resume(
     let groups: Vec<(&str, u64)> = scene
         .sensors
         .iter()
-        .map(|g| (g.name.as_str(), u64::from(g.bins())))
+        .map(|g| (g.name.as_str(), g.tally_bins() as u64))
         .collect();
     if let Some(d) = checkpoint::mismatch(&loaded.header, id, &groups) {
         return Err(usage(format!(

@@ -106,7 +106,8 @@ impl BandCtx<'_> {
     /// The ratios of the path made by joining light vertex `y` (index
     /// s − 1 of its subpath, or a fresh light sample) and eye vertex `z`
     /// (index t − 1, or a fresh sensor point) along `w`, from z toward y.
-    #[inline]
+    /// Out of line, as the two below: the grey loop only tests for them.
+    #[inline(never)]
     pub(super) fn join(&self, scene: &Scene, y: &Vertex, z: &Vertex, s: usize, t: usize, w: DVec3) {
         let out = &mut *self.out.borrow_mut();
         out.clear();
@@ -117,11 +118,15 @@ impl BandCtx<'_> {
 
     /// The ratios of eye subpath vertex `t − 1` finding light `l` by
     /// itself (s = 0).
-    #[inline]
-    pub(super) fn hit_light(&self, t: usize, l: u32) {
+    #[inline(never)]
+    pub(super) fn hit_light(&self, l: Option<u32>, t: usize) {
         let b = self.tables.count;
         let out = &mut *self.out.borrow_mut();
         out.clear();
+        let Some(l) = l else {
+            out.resize(b, 0.0);
+            return;
+        };
         out.extend(
             self.eye[(t - 1) * b..t * b]
                 .iter()
@@ -132,7 +137,7 @@ impl BandCtx<'_> {
 
     /// The ratios of light subpath vertex `s − 1` landing on the sensor
     /// by itself (t = 0): its prefix (W_e is the same in every band).
-    #[inline]
+    #[inline(never)]
     pub(super) fn hit_sensor(&self, s: usize) {
         let b = self.tables.count;
         let out = &mut *self.out.borrow_mut();

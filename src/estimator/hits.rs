@@ -11,6 +11,7 @@ impl Ctx<'_> {
     /// Strategy (0, t): eye vertex z_{t−1} lies on an emitter (or is an
     /// escaped ray reaching the environment); L_e toward its predecessor,
     /// per projected solid angle like W_e for t = 0.
+    #[inline]
     pub fn hit_light(&self, eye: &[Vertex], t: usize) -> Option<(u32, f64)> {
         let z = &eye[t - 1];
         let le = self.emitted(z, z.wo);
@@ -25,13 +26,14 @@ impl Ctx<'_> {
         if le <= 0.0 {
             return None;
         }
-        if let (Some(bands), Some(l)) = (&self.bands, self.dens.light_of(z)) {
-            bands.hit_light(t, l);
+        if let Some(bands) = &self.bands {
+            bands.hit_light(self.dens.light_of(z), t);
         }
         Some((eye[0].bin, z.beta * le * self.weight(&c, None, eye[0].bin)))
     }
 
     /// Strategy (s, 0): light vertex y_{s−1} lies on the sensor's surface.
+    #[inline]
     pub fn hit_sensor(&self, light: &[Vertex], eye: &[Vertex], s: usize) -> Option<(u32, f64)> {
         let y = &light[s - 1];
         if y.kind != Kind::Surface {

@@ -142,6 +142,7 @@ impl Prepared {
 
     /// The closest intersection of `o + t·d` (unit `d`) with `t` in the open
     /// interval `(t_lo, t_hi)`. Rays parallel to a plane miss.
+    #[inline]
     pub(crate) fn hit(&self, o: DVec3, d: DVec3, t_lo: f64, t_hi: f64) -> Option<f64> {
         let inside = |t: f64| t > t_lo && t < t_hi;
         match *self {

@@ -38,8 +38,9 @@ impl<'a> Mix<'a> {
     }
 
     /// Hand `f` the contribution `c` of each channel with a non-zero
-    /// value, in channel order, in that channel's bin.
-    #[inline]
+    /// value, in channel order, in that channel's bin. Out of line: the
+    /// grey loop's sink stays small enough to be inlined.
+    #[inline(never)]
     pub fn each(&self, c: &Contribution, f: &mut impl FnMut(&Contribution)) {
         for (k, w) in self.weights.chunks_exact(self.bands).enumerate() {
             let r: f64 = w.iter().zip(c.bands).map(|(w, r)| w * r).sum();

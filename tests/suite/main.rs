@@ -46,6 +46,7 @@ mod spectral;
 mod spectral_inputs;
 mod spectral_shared;
 mod spectral_signals;
+mod spectral_states;
 mod stopping;
 mod sweeps;
 mod terminal;

@@ -475,15 +475,27 @@ fn stopping_rules_hold_for_every_channel() {
             );
         }
     }
-    // A time budget: one run of the shared bands takes about it; one run
-    // per band, the bands together.
+    // A time budget: one run of the shared bands, or one run per band
+    // with the bands together, takes about it, or the minimum work if that
+    // is longer: each group's first unit per replicate, 32 × 1024
+    // iterations of these one-bin sensors, done once sharing paths and
+    // once per band else. The minimum is timed here, under the same load.
     let mut timed = Settings::fixed(Strategies::Bdpt, 5, 1);
     timed.stop.spp = None;
     timed.stop.time = Some(0.6);
-    for (paths, limit) in [
-        (BandPaths::Shared, 0.6 * 1.5),
-        (BandPaths::Separate, 0.6 * 3.0),
-    ] {
+    let minimum = Settings::fixed(Strategies::Bdpt, 5, 32 * 1024);
+    for paths in [BandPaths::Shared, BandPaths::Separate] {
+        let least = run_bands(
+            load(0).expect("loads"),
+            &minimum,
+            paths,
+            &load,
+            &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
+        )
+        .expect("runs")
+        .result
+        .time_s;
+        let limit = 1.5 * least.max(0.6) + 0.2;
         let run = run_bands(
             load(0).expect("loads"),
             &timed,
@@ -494,7 +506,7 @@ fn stopping_rules_hold_for_every_channel() {
         .expect("runs");
         assert!(
             run.result.time_s < limit,
-            "{paths:?}: 3 bands of a 0.6 s budget took {} s",
+            "{paths:?}: 3 bands of a 0.6 s budget took {} s (the minimum work {least} s)",
             run.result.time_s
         );
         let shared_note = run

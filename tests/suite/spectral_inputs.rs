@@ -314,7 +314,7 @@ fn goniometric_light_keeps_its_candela_in_a_spectral_scene() {
     }
 }
 
-/// What a spectral run cannot take yet is refused before anything runs,
+/// What one run per band cannot take is refused before anything runs,
 /// with exit 2 and the option named: never a grey run of the first band
 /// that would look like the answer.
 #[test]
@@ -329,7 +329,16 @@ fn options_a_spectral_run_cannot_take_are_refused() {
         (vec!["--checkpoint", state.as_str()], "--checkpoint"),
         (vec!["--resume", state.as_str()], "--resume"),
     ] {
-        let mut args = vec!["run", s, "--sensors", n, "--spp", "16"];
+        let mut args = vec![
+            "run",
+            s,
+            "--sensors",
+            n,
+            "--spp",
+            "16",
+            "--band-paths",
+            "separate",
+        ];
         args.extend(extra);
         let o = radsense(&args);
         assert_eq!(o.status.code(), Some(2), "{named}: {}", text(&o.stderr));
