@@ -1,9 +1,12 @@
 //! Spectral runs (docs/physics.md, "Spectra"): a scene that declares
-//! `bands_nm`, or sensors with a spectral response, is measured band by
-//! band. Band b is the grey scene of the spectra's averages over that
-//! band, run with its own seed ([`band_seed`]), so the bands are
-//! independent estimates; each sensor's channels are then weighted sums
-//! of its band values (`output/channels.rs`, `sensor/response.rs`).
+//! `bands_nm`, or sensors with a spectral response. Band b's scene is the
+//! grey scene of the spectra's averages over that band. By default the
+//! bands share paths: one run of their sampling scene (`scene/bands.rs`),
+//! whose groups tally each channel ([`SharedView`]). Otherwise
+//! ([`BandPaths::Separate`], or a scene that cannot share) each band runs
+//! with its own seed ([`band_seed`]), so the bands are independent
+//! estimates, and each sensor's channels are weighted sums of its band
+//! values (`output/channels.rs`, `sensor/response.rs`).
 
 use crate::input::InputError;
 use crate::output::channels::{channel_rows, BandRow};

@@ -239,8 +239,8 @@ pub fn run_case_with(
 }
 
 /// The rows of one run of `case` under `settings`, handed to `f`: a
-/// spectral case runs band by band and its rows are its channels
-/// (docs/physics.md, "Spectra"), as `radsense run` gives them.
+/// spectral case runs as `radsense run` runs it (its bands sharing paths)
+/// and its rows are its channels (docs/physics.md, "Spectra").
 pub fn with_case_rows<R>(
     root: &Path,
     case: &Case,

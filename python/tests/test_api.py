@@ -176,10 +176,20 @@ def test_a_spectral_run_is_the_command_lines_with_channels(tmp_path):
     # Dicts give the same values as the files.
     d = radsense.run(scene, sensors, spp=128)
     assert d.value("luminance", "V")[0] == r.value("luminance", "V")[0]
-    # estimator="auto": the first band's pilots choose, as on the command
-    # line, and the output says so.
+    # estimator="auto": the pilots of the one run the bands share choose,
+    # as on the command line, and the output says so.
     a = radsense.run("scenes/analytic/spectral_furnace.json",
                      "sensors/analytic/spectral_furnace.json", spp=256, estimator="auto")
     doc = json.loads(a.json)
     assert [c["sensor"] for c in doc["auto"]] == ["meter", "probe", "luminance"]
-    assert any("chosen by the pilots of band 1" in n for n in doc["notes"])
+    assert any("chosen by pilots of the one run that every band shares" in n
+               for n in doc["notes"])
+    p = run_cli(
+        "run", "scenes/analytic/spectral_furnace.json", "--sensors",
+        "sensors/analytic/spectral_furnace.json", "--spp", 256, "--estimator", "auto",
+        "-q", "-o", out,
+    )
+    assert p.returncode == 0, p.stderr
+    cli_notes = json.loads(out.read_text())["notes"]
+    assert [n for n in cli_notes if "spectral scene" in n or "--estimator auto" in n] == \
+        [n for n in doc["notes"] if "spectral scene" in n or "--estimator auto" in n]

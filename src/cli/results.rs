@@ -88,6 +88,11 @@ fn write_shared_outputs(
     result
         .partial_reach
         .push(crate::spectral_run::shared_note(scene));
+    if !result.auto.is_empty() {
+        result
+            .partial_reach
+            .push(crate::spectral_run::AUTO_SHARED_NOTE.to_string());
+    }
     let view = crate::spectral_run::SharedView::of(scene, &result);
     let rows = view.rows(scene);
     let names = (loaded.scene_name.as_str(), loaded.sensors_name.as_str());
@@ -95,13 +100,25 @@ fn write_shared_outputs(
     if result.interrupted {
         return Ok(());
     }
+    write_channel_views(a, scene, &view.channels, &rows, previews)
+}
+
+/// A spectral run's camera images (a layer per channel), plots and
+/// previews of its channel `rows` (`channels` per group).
+pub(super) fn write_channel_views(
+    a: &Outputs,
+    scene: &Scene,
+    channels: &[Vec<crate::sensor::response::Channel>],
+    rows: &[output::Row],
+    previews: Option<(&[preview::Target], &preview::Look)>,
+) -> Result<(), Failure> {
     let base = a.sensors.and_then(Path::parent);
     let dest = a.views.images(base.unwrap_or(Path::new("")));
-    let mut written = output::image::write_channel_images(scene, &view.channels, &rows, dest)
+    let mut written = output::image::write_channel_images(scene, channels, rows, dest)
         .map_err(|message| Failure { code: 1, message })?;
-    written.extend(a.views.write_channel_plots(scene, &rows)?);
+    written.extend(a.views.write_channel_plots(scene, rows)?);
     if let Some((targets, look)) = previews {
-        let done = preview::write_channel_previews(scene, &rows, targets, look)
+        let done = preview::write_channel_previews(scene, rows, targets, look)
             .map_err(|message| Failure { code: 1, message })?;
         for (name, why) in &done.skipped {
             eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");

@@ -435,11 +435,6 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<(), Failure> {
                 .partial_reach
                 .push(crate::radiosity::AUTO_NOTE.to_string());
         }
-        if loaded.scene.band_tables.is_some() {
-            result
-                .partial_reach
-                .push(crate::spectral_run::AUTO_SHARED_NOTE.to_string());
-        }
         let previews = previews.as_deref().map(|t| (t, &look));
         let out = a.outputs();
         // Rows are judged and formatted on the run's threads (--threads).

@@ -7,9 +7,9 @@
 //! camera EXRs get one channel per output.
 
 use super::progress;
-use super::results::{write_vector, Loaded, Outputs};
+use super::results::{write_channel_views, write_vector, Loaded, Outputs};
 use super::{pool, Failure};
-use crate::output::{image, preview};
+use crate::output::preview;
 use crate::run::Settings;
 use crate::scene::load::{load_texts_band, read_text};
 use crate::spectral_run::{run_bands, AutoBands, BandPaths, SpectralError};
@@ -172,23 +172,8 @@ pub(super) fn run(req: Request<'_>) -> Result<(), Failure> {
         // exit says so as a grey run's does.
         return super::results::interrupted_exit(&run.result, None);
     }
-    let base = outputs.sensors.and_then(Path::parent);
-    let dest = outputs.views.images(base.unwrap_or(Path::new("")));
-    let mut written = image::write_channel_images(&run.scene, &run.channels, &rows, dest)
-        .map_err(|message| Failure { code: 1, message })?;
-    written.extend(outputs.views.write_channel_plots(&run.scene, &rows)?);
-    if let Some((targets, look)) = &previews {
-        let done = preview::write_channel_previews(&run.scene, &rows, targets, look)
-            .map_err(|message| Failure { code: 1, message })?;
-        for (name, why) in &done.skipped {
-            eprintln!("radsense: note: --preview: camera {name:?} skipped: {why}");
-        }
-        written.extend(done.paths);
-    }
-    for p in written.iter().filter(|_| !outputs.quiet) {
-        eprintln!("wrote {}", p.display());
-    }
-    Ok(())
+    let previews = previews.as_ref().map(|(t, l)| (&t[..], l));
+    write_channel_views(&outputs, &run.scene, &run.channels, &rows, previews)
 }
 
 /// A spectral scene of several bands that can share paths, read from

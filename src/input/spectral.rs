@@ -3,11 +3,12 @@
 //! table of (wavelength, value) pairs, a blackbody or a CIE illuminant,
 //! read at the band the scene is being built for.
 //!
-//! A spectral scene is measured band by band: each band is a grey scene
+//! A spectral scene is read once per band: each band is a grey scene
 //! whose values are the band averages of the spectra (docs/physics.md,
 //! "Spectra"). So every spectral form reduces here to one number, the
-//! spectral density averaged over the band [unit nm⁻¹], and the rest of
-//! the program sees grey scenes only.
+//! spectral density averaged over the band [unit nm⁻¹]; the band scenes
+//! are run one by one, or combined into the sampling scene whose paths
+//! they share (`scene/bands.rs`).
 
 use super::json::{describe, quote, BandAt, Node, Result};
 use super::limits::MAX_RADIOMETRIC;
