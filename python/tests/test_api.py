@@ -191,5 +191,6 @@ def test_a_spectral_run_is_the_command_lines_with_channels(tmp_path):
     )
     assert p.returncode == 0, p.stderr
     cli_notes = json.loads(out.read_text())["notes"]
-    assert [n for n in cli_notes if "spectral scene" in n or "--estimator auto" in n] == \
-        [n for n in doc["notes"] if "spectral scene" in n or "--estimator auto" in n]
+    def bands(notes):
+        return [n for n in notes if n.startswith("spectral scene") or "chosen by pilots" in n]
+    assert len(bands(cli_notes)) == 2 and bands(cli_notes) == bands(doc["notes"])
