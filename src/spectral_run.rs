@@ -166,8 +166,7 @@ pub fn run_bands(
     let labels = band_labels(&first);
     let mut unshared = None;
     if count > 1 && paths == BandPaths::Shared {
-        let channels = channels_of(&first);
-        match bands::sampling_scene(first, count, load, &channels)? {
+        match sampling_scene_of(first, load)? {
             Ok(mut scene) => {
                 let run = run_band(count, &mut scene, settings);
                 return Ok(shared_run(scene, run));
@@ -215,13 +214,24 @@ pub fn run_bands(
     })
 }
 
+/// The sampling scene of the spectral scene `first` (its band 0; `load(b)`
+/// loads band b) with its groups' channels ([`channels_of`]), or `first`
+/// back and why its bands cannot share paths ([`bands::sampling_scene`]).
+pub fn sampling_scene_of(
+    first: Scene,
+    load: &dyn Fn(usize) -> Result<Scene, InputError>,
+) -> Result<Result<Scene, (Scene, String)>, InputError> {
+    let (count, channels) = (first.bands.len(), channels_of(&first));
+    bands::sampling_scene(first, count, load, &channels)
+}
+
 /// The results of a run of a sampling scene (`scene/bands.rs`), whose
 /// groups tally one set of bins per channel (`run/components.rs`): each
 /// channel becomes a band of its own rows, which the channel takes alone
 /// (weight 1), so its value, standard error and verdict are its own.
 fn shared_run(scene: Scene, mut result: RunResult) -> SpectralRun {
     let view = SharedView::of(&scene, &result);
-    result.partial_reach.push(shared_note(&scene));
+    note_shared(&mut result, &scene);
     SpectralRun {
         scene,
         channels: view.channels,
@@ -231,14 +241,22 @@ fn shared_run(scene: Scene, mut result: RunResult) -> SpectralRun {
     }
 }
 
-/// The note of a run whose bands share paths.
-pub fn shared_note(scene: &Scene) -> String {
+/// Add the notes of a run of the sampling scene `scene`: how its bands
+/// were measured, and under `--estimator auto` (the run's `auto` choices)
+/// how the estimators were chosen. The library's runs and the command
+/// line's (checkpointed, sharded) both end here.
+pub fn note_shared(result: &mut RunResult, scene: &Scene) {
     let labels = band_labels(scene);
-    format!(
+    result.partial_reach.push(format!(
         "spectral scene: {} bands ({}), measured by one run whose paths every band shares: each path is sampled in the scene of the bands' largest reflectances and emissions and carries a vector of band throughputs, and every channel is tallied from its own samples, so its standard error includes the bands' correlation (docs/physics.md, \"Spectra\")",
         labels.len(),
         labels.join(", ")
-    )
+    ));
+    if !result.auto.is_empty() {
+        result.partial_reach.push(
+            "--estimator auto: each sensor group's estimator was chosen by pilots of the one run that every band shares, on its channels".into(),
+        );
+    }
 }
 
 /// The rows of a sampling scene's run, as [`channel_rows`] reads them:
@@ -345,9 +363,6 @@ impl SpectralRun {
     }
 }
 
-/// The note of `--estimator auto` on bands that share paths.
-pub const AUTO_SHARED_NOTE: &str = "--estimator auto: each sensor group's estimator was chosen by pilots of the one run that every band shares, on its channels";
-
 /// `--estimator auto` over the bands (docs/physics.md, "Choosing the
 /// estimator"): the first band's pilots choose each group's estimator,
 /// and every later band runs with those choices (the bands differ only in
@@ -357,7 +372,8 @@ pub struct AutoBands {
     chosen: Option<Vec<Choice>>,
     /// The first band's label, and the scene's band count.
     first: (String, usize),
-    /// Whether the pilots ran on a scene whose bands share paths.
+    /// Whether the pilots ran on a scene whose bands share paths (whose
+    /// note [`note_shared`] adds).
     shared: bool,
 }
 
@@ -383,19 +399,16 @@ impl AutoBands {
         r
     }
 
-    /// The note a run of several bands adds (none before a band ran, or
-    /// with one band: then auto is the grey run's).
+    /// The note a run of several bands adds (none before a band ran, with
+    /// one band, whose auto is the grey run's, or for bands that shared
+    /// paths, whose note is [`note_shared`]'s).
     pub fn note(&self) -> Option<String> {
-        if self.chosen.is_none() || self.first.1 < 2 {
+        if self.chosen.is_none() || self.first.1 < 2 || self.shared {
             return None;
         }
-        Some(if self.shared {
-            AUTO_SHARED_NOTE.to_string()
-        } else {
-            format!(
-                "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
-                self.first.0
-            )
-        })
+        Some(format!(
+            "--estimator auto: each sensor group's estimator was chosen by the pilots of band 1 ({}) and used for every band (the bands differ only in reflectances and emission; any choice is unbiased)",
+            self.first.0
+        ))
     }
 }

@@ -95,10 +95,8 @@ pub(super) fn cmd_merge(a: MergeArgs) -> Result<(), Failure> {
     // paths (one run per band takes no --shard).
     let scene = if scene.is_spectral() {
         let (s, n) = (Path::new(&h0.scene), Path::new(&h0.sensors));
-        let count = scene.bands.len();
         let files = super::spectral::BandFiles::read((s, n), &scene, &h0.scene, &h0.sensors)?;
-        let channels = crate::spectral_run::channels_of(&scene);
-        match crate::scene::bands::sampling_scene(scene, count, &|b| files.load(b), &channels)? {
+        match crate::spectral_run::sampling_scene_of(scene, &|b| files.load(b))? {
             Ok(sampling) => sampling,
             Err((_, why)) => {
                 return Err(usage(format!(

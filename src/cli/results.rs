@@ -85,14 +85,7 @@ fn write_shared_outputs(
 ) -> Result<(), Failure> {
     let scene = &loaded.scene;
     let mut result = result.clone();
-    result
-        .partial_reach
-        .push(crate::spectral_run::shared_note(scene));
-    if !result.auto.is_empty() {
-        result
-            .partial_reach
-            .push(crate::spectral_run::AUTO_SHARED_NOTE.to_string());
-    }
+    crate::spectral_run::note_shared(&mut result, scene);
     let view = crate::spectral_run::SharedView::of(scene, &result);
     let rows = view.rows(scene);
     let names = (loaded.scene_name.as_str(), loaded.sensors_name.as_str());

@@ -191,7 +191,7 @@ pub(super) fn shared_bands(
     let Some(files) = files else {
         return Ok(Err(loaded));
     };
-    if !wanted || count < 2 || crate::scene::bands::unshareable(&loaded.scene).is_some() {
+    if !wanted || crate::scene::bands::unshareable(&loaded.scene).is_some() {
         return Ok(Err(loaded));
     }
     let Loaded {
@@ -200,8 +200,7 @@ pub(super) fn shared_bands(
         sensors_name,
     } = loaded;
     let texts = BandFiles::read(files, &scene, &scene_name, &sensors_name)?;
-    let channels = crate::spectral_run::channels_of(&scene);
-    let shared = crate::scene::bands::sampling_scene(scene, count, &|b| texts.load(b), &channels)?;
+    let shared = crate::spectral_run::sampling_scene_of(scene, &|b| texts.load(b))?;
     Ok(match shared {
         Ok(scene) => {
             if !quiet {

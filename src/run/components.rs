@@ -17,10 +17,10 @@ use crate::scene::Scene;
 /// How group contributions spread over the channels of its tally.
 #[derive(Clone, Copy)]
 pub struct Mix<'a> {
-    /// Channel × band weights.
-    weights: &'a [f64],
-    /// Bands B.
-    bands: usize,
+    /// Per channel, its non-zero band weights ([`SensorGroup::mix`]).
+    ///
+    /// [`SensorGroup::mix`]: crate::sensor::SensorGroup::mix
+    weights: &'a [Vec<(u32, f64)>],
     /// The group's sensor bins n.
     bins: u32,
 }
@@ -28,11 +28,9 @@ pub struct Mix<'a> {
 impl<'a> Mix<'a> {
     /// Group `group`'s mix, if its scene's bands share paths.
     pub fn of(scene: &'a Scene, group: u32) -> Option<Mix<'a>> {
-        let tables = scene.band_tables.as_deref()?;
         let g = &scene.sensors[group as usize];
-        Some(Mix {
+        (!g.mix.is_empty()).then(|| Mix {
             weights: &g.mix,
-            bands: tables.count,
             bins: g.bins(),
         })
     }
@@ -42,8 +40,8 @@ impl<'a> Mix<'a> {
     /// grey loop's sink stays small enough to be inlined.
     #[inline(never)]
     pub fn each(&self, c: &Contribution, f: &mut impl FnMut(&Contribution)) {
-        for (k, w) in self.weights.chunks_exact(self.bands).enumerate() {
-            let r: f64 = w.iter().zip(c.bands).map(|(w, r)| w * r).sum();
+        for (k, w) in self.weights.iter().enumerate() {
+            let r: f64 = w.iter().map(|&(b, w)| w * c.bands[b as usize]).sum();
             let value = c.value * r;
             if value != 0.0 {
                 f(&Contribution {

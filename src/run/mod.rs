@@ -427,7 +427,7 @@ pub fn finish(scene: &Scene, settings: &Settings, state: State) -> RunResult {
         for b in 0..g.bins() as usize {
             if let Some(why) = near::near_surface(scene, g, &settings.estimator, b, r.tally.n) {
                 // On each of the bin's components (`components`).
-                for k in 0..g.components as usize {
+                for k in 0..g.components() {
                     let bin = (k * g.bins() as usize + b) as u32;
                     r.flags
                         .push((bin, trust::Problem::NearSurface(why.clone())));

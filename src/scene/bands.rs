@@ -196,8 +196,15 @@ pub fn sampling_scene(
         }
     }
     for (g, cs) in scene.sensors.iter_mut().zip(channels) {
-        g.components = cs.len() as u32;
-        g.mix = cs.iter().flat_map(|c| c.weights.iter().copied()).collect();
+        g.mix = cs
+            .iter()
+            .map(|c| {
+                (0..count as u32)
+                    .zip(c.weights.iter().copied())
+                    .filter(|&(_, w)| w != 0.0)
+                    .collect()
+            })
+            .collect();
     }
     scene.band_tables = Some(std::sync::Arc::new(BandTables {
         count,

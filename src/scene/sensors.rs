@@ -155,7 +155,6 @@ pub(super) fn build_sensor(
         kind,
         unit,
         uniform_emitter: Vec::new(),
-        components: 1,
         mix: Vec::new(),
     }
 }

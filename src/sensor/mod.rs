@@ -83,21 +83,26 @@ pub struct SensorGroup {
     /// (`Scene::uniform_emitter_pixels`), where strategy (0, 2) alone
     /// weighs the two-vertex paths (docs/theory.md §6.2).
     pub uniform_emitter: Vec<bool>,
-    /// Sets of bins the group's tally holds: 1, or in a scene whose
-    /// bands share paths its channels, one set each (channel-major,
-    /// `scene/bands.rs`).
-    pub components: u32,
-    /// With several components: their weights over the scene's bands,
-    /// component × band (row-major); empty otherwise.
-    pub mix: Vec<f64>,
+    /// In a scene whose bands share paths (`scene/bands.rs`): per channel
+    /// of the group's response, its non-zero weights (band, w_b); the
+    /// tally holds one set of bins per channel (channel-major). Empty
+    /// otherwise: one set.
+    pub mix: Vec<Vec<(u32, f64)>>,
 }
 
 impl SensorGroup {
+    /// The sets of bins the group's tally holds: one per channel of its
+    /// [`SensorGroup::mix`], or 1.
+    #[inline]
+    pub fn components(&self) -> usize {
+        self.mix.len().max(1)
+    }
+
     /// The bins of the group's tally: [`SensorGroup::bins`] times its
     /// [`SensorGroup::components`].
     #[inline]
     pub fn tally_bins(&self) -> usize {
-        self.bins() as usize * self.components as usize
+        self.bins() as usize * self.components()
     }
 
     /// Number of bins (measurements).

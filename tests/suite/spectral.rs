@@ -451,18 +451,21 @@ fn stopping_rules_hold_for_every_channel() {
     sensors["sensors"][2]["response"] = json!("bands");
     let (st, nt) = (scene.to_string(), sensors.to_string());
     let load = |b: usize| load_texts_band(&st, "s.json", &nt, "n.json", b);
-    let mut settings = Settings::fixed(Strategies::Bdpt, 5, 1);
-    settings.stop.spp = None;
-    settings.stop.rel_error = Some(0.01);
-    for paths in [BandPaths::Shared, BandPaths::Separate] {
-        let run = run_bands(
+    let run_with = |settings: &Settings, paths: BandPaths| {
+        run_bands(
             load(0).expect("loads"),
-            &settings,
+            settings,
             paths,
             &load,
             &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
         )
-        .expect("runs");
+        .expect("runs")
+    };
+    let mut settings = Settings::fixed(Strategies::Bdpt, 5, 1);
+    settings.stop.spp = None;
+    settings.stop.rel_error = Some(0.01);
+    for paths in [BandPaths::Shared, BandPaths::Separate] {
+        let run = run_with(&settings, paths);
         let rows = run.rows();
         assert_eq!(rows.len(), 3 + 1 + 3);
         for r in &rows {
@@ -485,25 +488,9 @@ fn stopping_rules_hold_for_every_channel() {
     timed.stop.time = Some(0.6);
     let minimum = Settings::fixed(Strategies::Bdpt, 5, 32 * 1024);
     for paths in [BandPaths::Shared, BandPaths::Separate] {
-        let least = run_bands(
-            load(0).expect("loads"),
-            &minimum,
-            paths,
-            &load,
-            &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
-        )
-        .expect("runs")
-        .result
-        .time_s;
+        let least = run_with(&minimum, paths).result.time_s;
         let limit = 1.5 * least.max(0.6) + 0.2;
-        let run = run_bands(
-            load(0).expect("loads"),
-            &timed,
-            paths,
-            &load,
-            &mut |_, sc, s| radsense::run::run(sc, s, &mut |_, _| {}),
-        )
-        .expect("runs");
+        let run = run_with(&timed, paths);
         assert!(
             run.result.time_s < limit,
             "{paths:?}: 3 bands of a 0.6 s budget took {} s (the minimum work {least} s)",
