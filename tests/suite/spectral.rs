@@ -482,14 +482,16 @@ fn stopping_rules_hold_for_every_channel() {
     // with the bands together, takes about it, or the minimum work if that
     // is longer: each group's first unit per replicate, 32 × 1024
     // iterations of these one-bin sensors, done once sharing paths and
-    // once per band else. The minimum is timed here, under the same load.
+    // once per band else. The minimum is timed here, under the same load;
+    // the tests run side by side on two cores, so two timings of the same
+    // work differ by up to 2× (measured in CI: 0.72 s, then 1.38 s).
     let mut timed = Settings::fixed(Strategies::Bdpt, 5, 1);
     timed.stop.spp = None;
     timed.stop.time = Some(0.6);
     let minimum = Settings::fixed(Strategies::Bdpt, 5, 32 * 1024);
     for paths in [BandPaths::Shared, BandPaths::Separate] {
         let least = run_with(&minimum, paths).result.time_s;
-        let limit = 1.5 * least.max(0.6) + 0.2;
+        let limit = 2.0 * least.max(0.6) + 0.5;
         let run = run_with(&timed, paths);
         assert!(
             run.result.time_s < limit,
